@@ -1,0 +1,1 @@
+//! The bgc command-line tool as a library: worlds, rendering, output.

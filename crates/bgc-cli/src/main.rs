@@ -1,0 +1,3 @@
+//! The `bgc` binary.
+
+fn main() {}

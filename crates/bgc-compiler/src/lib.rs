@@ -1,0 +1,14 @@
+//! The bgc compiler: `.bg` ASTs to a flat bond graph, causality, equations, and from
+//! there an interpreted program or Rust source.
+//!
+//! Pipeline (each stage is data, each pass a function):
+//! `parse` → `frontend` (resolve, flatten, check: a [`graph::BondGraph`]) →
+//! `causality::assign` → `equations::generate` (an [`ode::System`]) →
+//! `interp::Program` (a `bgc_runtime::System`) or `codegen::emit` (Rust text).
+
+pub mod graph;
+pub mod ode;
+pub mod stdlib;
+mod world;
+
+pub use world::{ImportError, World};

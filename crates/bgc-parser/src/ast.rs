@@ -1,0 +1,189 @@
+//! The spanned, owned syntax tree of one `.bg` file. It mirrors the text and resolves
+//! nothing: names are strings with spans, units are unconverted.
+
+use crate::span::Span;
+
+/// A name as written, with where it was written.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ident {
+    pub name: String,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct File {
+    pub items: Vec<Item>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Item {
+    Use(Use),
+    Fn(FnDef),
+    /// `model` or `capsule` (see [`Component::is_capsule`]).
+    Component(Component),
+}
+
+/// `use a::b::X;` or `use a::b::{X, Y};`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Use {
+    /// The module path: `["stdlib", "vehicle"]` for `use stdlib::vehicle::Strut`.
+    pub module: Vec<Ident>,
+    /// The imported item names (at least one).
+    pub names: Vec<Ident>,
+    pub span: Span,
+}
+
+/// `fn name(a, b) = expr;`
+#[derive(Clone, Debug, PartialEq)]
+pub struct FnDef {
+    pub doc: Option<String>,
+    pub name: Ident,
+    pub params: Vec<Ident>,
+    pub body: Expr,
+    pub span: Span,
+}
+
+/// A `model` (closed, simulable) or a `capsule` (reusable, with ports).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Component {
+    pub doc: Option<String>,
+    pub is_capsule: bool,
+    pub name: Ident,
+    pub body: Vec<Stmt>,
+    pub span: Span,
+}
+
+/// One statement of a model or capsule body. Every variant carries its doc comment
+/// (`///` lines just before it), if any.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Stmt {
+    /// `port a, b;`
+    Port { doc: Option<String>, names: Vec<Ident>, span: Span },
+    /// `param k = 20 [kN/m];` (`value` is `None` for `param k;`, which an instance must set)
+    Param { doc: Option<String>, name: Ident, value: Option<Expr>, span: Span },
+    /// `input u = 1;` (default optional)
+    Input { doc: Option<String>, name: Ident, default: Option<Expr>, span: Span },
+    /// `output travel = spring.q;`
+    Output { doc: Option<String>, name: Ident, value: Expr, span: Span },
+    /// `experiment { stop = 15 [s]; solver = "bdf"; }`
+    Experiment { settings: Vec<Setting>, span: Span },
+    /// `KIND name (args) { laws }`
+    Decl(Decl),
+    /// `a -> b -> c;` or `b7: a -> b;`
+    Bonds(BondChain),
+}
+
+/// One `name = value` line of an `experiment` block.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Setting {
+    pub name: Ident,
+    pub value: SettingValue,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum SettingValue {
+    Expr(Expr),
+    Str { value: String, span: Span },
+}
+
+/// `KIND name (arg = expr, ...) { law; law }`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decl {
+    pub doc: Option<String>,
+    /// `0`, `1`, a built-in kind (`I`, `MSe`, …) or a capsule name, as written.
+    pub kind: Ident,
+    pub name: Ident,
+    pub args: Vec<Arg>,
+    pub laws: Vec<Law>,
+    pub span: Span,
+}
+
+/// `name = expr` inside a declaration's parentheses.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Arg {
+    pub name: Ident,
+    pub value: Expr,
+    pub span: Span,
+}
+
+/// `e = expr` inside a declaration's braces: the left side is one variable name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Law {
+    pub lhs: Ident,
+    pub rhs: Expr,
+    pub span: Span,
+}
+
+/// `[name:] a -> b -> c;` — `ends.len() >= 2`; bond i runs from `ends[i]` to `ends[i+1]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BondChain {
+    pub name: Option<Ident>,
+    pub ends: Vec<PortRef>,
+    pub span: Span,
+}
+
+/// `x`, `inst.port` or `tf.1`: segments as written (numbers kept as text).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PortRef {
+    pub segments: Vec<Ident>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Expr {
+    pub kind: ExprKind,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ExprKind {
+    /// `16 [kN/m]`; `unit` is `None` for a plain number.
+    Number { value: f64, unit: Option<Unit> },
+    /// A name or dotted path: `t`, `pi`, `ms`, `body.f`, `front.spring.q`.
+    Path(Vec<Ident>),
+    Unary { op: UnOp, operand: Box<Expr> },
+    Binary { op: BinOp, lhs: Box<Expr>, rhs: Box<Expr> },
+    /// `sin(x)`, `noevent(a > b)`, `bump(t, h, l, v, t0)`.
+    Call { func: Ident, args: Vec<Expr> },
+    If { cond: Box<Expr>, then: Box<Expr>, otherwise: Box<Expr> },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum UnOp {
+    Neg,
+    Not,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BinOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+    Lt,
+    Le,
+    Gt,
+    Ge,
+    Eq,
+    Ne,
+    And,
+    Or,
+}
+
+/// A unit in brackets, as written: `[N*s/m]` is `N^1 s^1 m^-1`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unit {
+    pub factors: Vec<UnitFactor>,
+    pub span: Span,
+}
+
+/// One named factor of a unit with its signed integer power (`/` negates).
+/// The name `1` stands for a dimensionless numerator, as in `[1/s]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnitFactor {
+    pub name: Ident,
+    pub power: i32,
+}
