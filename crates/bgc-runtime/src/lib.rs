@@ -1,9 +1,15 @@
-//! bgc's runtime: ODE solvers (Dormand–Prince 5(4), Rosenbrock, RK4, …) with located
-//! zero-crossing events and sliding modes, producing a [`Trace`].
+//! bgc's runtime: ODE solvers (Dormand–Prince 5(4), Rosenbrock 2(3), Radau IIA 5, RK4)
+//! with located zero-crossing events and sliding modes, producing a [`Trace`].
 //!
 //! Generated Rust depends on this crate alone. Nothing here knows of bond graphs,
 //! names or source spans: errors name states and guards by index.
 
+mod error;
+mod options;
 mod system;
+mod trace;
 
+pub use error::SimError;
+pub use options::{Options, SolverKind};
 pub use system::{Crossing, System};
+pub use trace::{EventRecord, Stats, Trace};
