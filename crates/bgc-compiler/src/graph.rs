@@ -352,3 +352,17 @@ impl Func {
         }
     }
 }
+
+/// The side of `bond` at which `element` sits. Panics if the bond does not touch it
+/// (a compiler bug); for a bond from an element to itself (rejected by the checks)
+/// `From` is returned.
+pub fn bond_side(graph: &BondGraph, element: ElementId, bond: BondId) -> crate::causality::Side {
+    let b = &graph.bonds[bond.index()];
+    if b.from.element == element {
+        crate::causality::Side::From
+    } else if b.to.element == element {
+        crate::causality::Side::To
+    } else {
+        panic!("bond {bond:?} does not touch element {element:?}")
+    }
+}

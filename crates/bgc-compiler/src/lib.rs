@@ -6,6 +6,7 @@
 //! `causality::assign` → `equations::generate` (an [`ode::System`]) →
 //! `interp::Program` (a `bgc_runtime::System`) or `codegen::emit` (Rust text).
 
+pub mod causality;
 pub mod graph;
 pub mod ode;
 pub mod stdlib;

@@ -1,0 +1,5 @@
+//! Causality assignment (SCAP) on the flat bond graph, and causal-conflict diagnostics.
+
+mod assignment;
+
+pub use assignment::{Assignment, Side};
