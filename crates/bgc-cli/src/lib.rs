@@ -1,1 +1,9 @@
 //! The bgc command-line tool as a library: worlds, rendering, output.
+//!
+//! This is the only crate that touches the file system, renders diagnostics, or writes
+//! CSV, JSON and plots; the compiler and the runtime reach the outside through it.
+
+pub mod output;
+pub mod plot;
+pub mod render;
+pub mod world;

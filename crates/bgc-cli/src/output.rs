@@ -1,0 +1,190 @@
+//! Result files: CSV and JSON tables, numbers in shortest round-trip form, and atomic
+//! writes so that an interrupted run never leaves a truncated file that looks complete.
+//!
+//! CSV: a header `t,<outputs…>`, one row per output instant; a run that stopped early
+//! ends with a comment line `# incomplete: <reason> at t = <t>`.
+//!
+//! JSON: `{"columns": ["t", …], "rows": [[t, y…], …], "complete": bool,
+//! "error": null | {"message": "…", "t": …}}`; non-finite numbers become `null`.
+
+use std::io::{self, Write};
+use std::path::Path;
+
+/// A finished (or stopped) table of results, with names already mapped.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    /// Column names, `t` first for time series.
+    pub columns: Vec<String>,
+    /// Row-major values, `columns.len()` per row.
+    pub rows: Vec<Vec<f64>>,
+    /// Why the run stopped early (with names), and when.
+    pub incomplete: Option<Incomplete>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Incomplete {
+    pub reason: String,
+    pub t: f64,
+}
+
+/// Rust's shortest round-trip form; exponent notation where the plain form is long
+/// (`1e-12` rather than eleven zeros and a one), as Rust's `{:?}` does.
+pub fn fmt_number(x: f64) -> String {
+    let magnitude = x.abs();
+    if magnitude != 0.0 && magnitude.is_finite() && !(1e-5..1e16).contains(&magnitude) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+
+pub fn write_csv(w: &mut dyn Write, table: &Table) -> io::Result<()> {
+    writeln!(w, "{}", table.columns.join(","))?;
+    for row in &table.rows {
+        let cells: Vec<String> = row.iter().map(|&x| fmt_number(x)).collect();
+        writeln!(w, "{}", cells.join(","))?;
+    }
+    if let Some(stop) = &table.incomplete {
+        writeln!(
+            w,
+            "# incomplete: {} at t = {}",
+            stop.reason,
+            fmt_number(stop.t)
+        )?;
+    }
+    Ok(())
+}
+
+pub fn to_json(table: &Table) -> serde_json::Value {
+    let error = match &table.incomplete {
+        Some(stop) => serde_json::json!({ "message": stop.reason, "t": stop.t }),
+        None => serde_json::Value::Null,
+    };
+    serde_json::json!({
+        "columns": table.columns,
+        "rows": table.rows,
+        "complete": table.incomplete.is_none(),
+        "error": error,
+    })
+}
+
+pub fn write_json(w: &mut dyn Write, table: &Table) -> io::Result<()> {
+    serde_json::to_writer_pretty(&mut *w, &to_json(table))?;
+    writeln!(w)
+}
+
+/// Write `table` as CSV, or as JSON when the path ends in `.json`.
+pub fn write_table_file(path: &Path, table: &Table) -> io::Result<()> {
+    let is_json = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    write_atomically(path, |w| {
+        if is_json {
+            write_json(w, table)
+        } else {
+            write_csv(w, table)
+        }
+    })
+}
+
+/// Write through a temporary file in the same folder, then rename it over `path`, so
+/// readers see either the old file or the whole new one, never a partial write.
+pub fn write_atomically(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> io::Result<()> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
+    {
+        let mut buffered = io::BufWriter::new(tmp.as_file_mut());
+        fill(&mut buffered)?;
+        buffered.flush()?;
+    }
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(incomplete: Option<Incomplete>) -> Table {
+        Table {
+            columns: vec!["t".into(), "x".into()],
+            rows: vec![vec![0.0, 1.0], vec![0.1, 0.5e-12], vec![0.2, -3.25]],
+            incomplete,
+        }
+    }
+
+    #[test]
+    fn numbers_round_trip_in_short_form() {
+        assert_eq!(fmt_number(0.1), "0.1");
+        assert_eq!(fmt_number(1.0), "1");
+        assert_eq!(fmt_number(5e-13), "5e-13");
+        assert_eq!(fmt_number(1.0 / 3.0).parse::<f64>().unwrap(), 1.0 / 3.0);
+        assert_eq!(fmt_number(6.02e23).parse::<f64>().unwrap(), 6.02e23);
+    }
+
+    #[test]
+    fn csv_has_header_rows_and_incomplete_marker() {
+        let mut buf = Vec::new();
+        write_csv(&mut buf, &table(None)).unwrap();
+        assert_eq!(
+            String::from_utf8(buf).unwrap(),
+            "t,x\n0,1\n0.1,5e-13\n0.2,-3.25\n"
+        );
+
+        let mut buf = Vec::new();
+        let stop = Incomplete {
+            reason: "state `mass.p` became NaN".into(),
+            t: 0.25,
+        };
+        write_csv(&mut buf, &table(Some(stop))).unwrap();
+        let text = String::from_utf8(buf).unwrap();
+        assert!(
+            text.ends_with("0.2,-3.25\n# incomplete: state `mass.p` became NaN at t = 0.25\n"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn json_marks_completeness() {
+        let done = to_json(&table(None));
+        assert_eq!(done["columns"], serde_json::json!(["t", "x"]));
+        assert_eq!(done["rows"][2][1], -3.25);
+        assert_eq!(done["complete"], true);
+        assert!(done["error"].is_null());
+        let stopped = to_json(&table(Some(Incomplete {
+            reason: "interrupted".into(),
+            t: 0.2,
+        })));
+        assert_eq!(stopped["complete"], false);
+        assert_eq!(stopped["error"]["t"], 0.2);
+    }
+
+    #[test]
+    fn atomic_write_leaves_old_file_when_filling_fails() {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("out.csv");
+        std::fs::write(&path, "old\n").unwrap();
+        let failed = write_atomically(&path, |w| {
+            w.write_all(b"partial")?;
+            Err(io::Error::other("disk on fire"))
+        });
+        assert!(failed.is_err());
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "old\n");
+        // No temporary file is left behind either.
+        assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
+
+        write_table_file(&path, &table(None)).unwrap();
+        assert!(
+            std::fs::read_to_string(&path)
+                .unwrap()
+                .starts_with("t,x\n0,1\n")
+        );
+    }
+}
