@@ -3,6 +3,7 @@
 //! This is the only crate that touches the file system, renders diagnostics, or writes
 //! CSV, JSON and plots; the compiler and the runtime reach the outside through it.
 
+pub mod args;
 pub mod output;
 pub mod plot;
 pub mod render;
