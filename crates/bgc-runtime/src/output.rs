@@ -1,0 +1,84 @@
+//! Which instants become rows of the trace: the exact grid `t0 + k·interval` (plus
+//! `t_end`) read off the dense output, or every accepted step and event instant.
+
+use crate::error::SimError;
+use crate::solver::StepDense;
+use crate::system::System;
+use crate::trace::Trace;
+
+pub(crate) struct Recorder {
+    t0: f64,
+    t_end: f64,
+    interval: Option<f64>,
+    next_k: u64,
+    done: bool,
+    y: Vec<f64>,
+    x_scratch: Vec<f64>,
+}
+
+impl Recorder {
+    pub fn new(t0: f64, t_end: f64, interval: Option<f64>, n_outputs: usize, n_states: usize) -> Recorder {
+        let interval = interval.filter(|dt| dt.is_finite() && *dt > 0.0);
+        Recorder { t0, t_end, interval, next_k: 0, done: false, y: vec![0.0; n_outputs], x_scratch: vec![0.0; n_states] }
+    }
+
+    /// The next grid instant, snapped to `t_end` when within 1e-9 of a grid spacing.
+    fn grid_time(&self, k: u64) -> f64 {
+        let dt = self.interval.unwrap_or(self.t_end - self.t0);
+        let t = self.t0 + k as f64 * dt;
+        if t > self.t_end - 1e-9 * dt { self.t_end } else { t }
+    }
+
+    pub fn push<S: System + ?Sized>(&mut self, sys: &mut S, trace: &mut Trace, t: f64, x: &[f64]) -> Result<(), SimError> {
+        sys.outputs(t, x, &mut self.y);
+        if let Some(output) = self.y.iter().position(|v| !v.is_finite()) {
+            return Err(SimError::NonFiniteOutput { output, value: self.y[output], t });
+        }
+        trace.push(t, &self.y);
+        Ok(())
+    }
+
+    /// The row at t0.
+    pub fn start<S: System + ?Sized>(&mut self, sys: &mut S, trace: &mut Trace, x: &[f64]) -> Result<(), SimError> {
+        self.next_k = 1;
+        self.done = self.t_end <= self.t0;
+        self.push(sys, trace, self.t0, x)
+    }
+
+    /// Rows for the (possibly cut) step [.., t_hi], whose state at `t_hi` is `x_hi`.
+    pub fn step<S: System + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        trace: &mut Trace,
+        dense: &StepDense,
+        t_hi: f64,
+        x_hi: &[f64],
+    ) -> Result<(), SimError> {
+        if self.interval.is_none() {
+            return self.push(sys, trace, t_hi, x_hi);
+        }
+        while !self.done {
+            let t = self.grid_time(self.next_k);
+            if t > t_hi {
+                break;
+            }
+            let mut x = std::mem::take(&mut self.x_scratch);
+            if t == t_hi {
+                x.copy_from_slice(x_hi);
+            } else {
+                dense.eval(t, &mut x);
+            }
+            let pushed = self.push(sys, trace, t, &x);
+            self.x_scratch = x;
+            pushed?;
+            self.done = t >= self.t_end;
+            self.next_k += 1;
+        }
+        Ok(())
+    }
+
+    /// A row at an event instant (after the switch); only without an output grid.
+    pub fn instant<S: System + ?Sized>(&mut self, sys: &mut S, trace: &mut Trace, t: f64, x: &[f64]) -> Result<(), SimError> {
+        if self.interval.is_none() { self.push(sys, trace, t, x) } else { Ok(()) }
+    }
+}

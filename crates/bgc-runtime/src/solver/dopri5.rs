@@ -1,0 +1,203 @@
+//! Dormand–Prince 5(4) after Hairer's DOPRI5: FSAL, PI step-size control, the
+//! 5th-order continuous extension (`contd5`) and the stiffness test used by `Auto`.
+
+use super::dense::{Dense, StepDense};
+use super::{Attempt, RejectCause, Stepper, Tolerance, first_non_finite};
+use crate::field::Field;
+
+const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
+const A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
+    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
+    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+];
+/// Difference between the 5th- and 4th-order weights (Hairer's E1…E7).
+const E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
+/// Dense output weights (Hairer's D1…D7).
+const D: [f64; 7] = [
+    -12715105075.0 / 11282082432.0,
+    0.0,
+    87487479700.0 / 32700410799.0,
+    -10690763975.0 / 1880347072.0,
+    701980252875.0 / 199316789632.0,
+    -1453857185.0 / 822651844.0,
+    69997945.0 / 29380423.0,
+];
+
+/// Hairer's PI controller constants.
+const BETA: f64 = 0.04;
+const SAFETY: f64 = 0.9;
+const FAC_MIN: f64 = 0.2;
+const FAC_MAX: f64 = 10.0;
+
+pub(crate) struct Dopri5 {
+    k: [Vec<f64>; 7],
+    stage: Vec<f64>,
+    x_new: Vec<f64>,
+    err: Vec<f64>,
+    dense: StepDense,
+    fac_old: f64,
+    last_rejected: bool,
+    detect_stiffness: bool,
+    stiff_count: u32,
+    nonstiff_count: u32,
+    stiff: bool,
+}
+
+impl Dopri5 {
+    pub fn new(n: usize, detect_stiffness: bool) -> Dopri5 {
+        Dopri5 {
+            k: std::array::from_fn(|_| vec![0.0; n]),
+            stage: vec![0.0; n],
+            x_new: vec![0.0; n],
+            err: vec![0.0; n],
+            dense: StepDense {
+                t0: 0.0,
+                h: 0.0,
+                dense: Dense::Dopri { coeffs: std::array::from_fn(|_| vec![0.0; n]) },
+            },
+            fac_old: 1e-4,
+            last_rejected: false,
+            detect_stiffness,
+            stiff_count: 0,
+            nonstiff_count: 0,
+            stiff: false,
+        }
+    }
+
+    /// Hairer's test: h·|λ| ≈ h‖k7 − k6‖ / ‖x_new − stage6‖ ≥ 3.25 on 15 accepted steps
+    /// (with fewer than 6 non-stiff steps in between) means the step is limited by
+    /// stability, not accuracy.
+    fn stiffness_test(&mut self, h: f64, stage6: &[f64]) {
+        let num: f64 = self.k[6].iter().zip(&self.k[5]).map(|(a, b)| (a - b).powi(2)).sum();
+        let den: f64 = self.x_new.iter().zip(stage6).map(|(a, b)| (a - b).powi(2)).sum();
+        if den > 0.0 && h * (num / den).sqrt() > 3.25 {
+            self.nonstiff_count = 0;
+            self.stiff_count += 1;
+            if self.stiff_count >= 15 {
+                self.stiff = true;
+            }
+        } else {
+            self.nonstiff_count += 1;
+            if self.nonstiff_count >= 6 {
+                self.stiff_count = 0;
+            }
+        }
+    }
+}
+
+impl Stepper for Dopri5 {
+    fn order(&self) -> i32 {
+        5
+    }
+
+    fn reset(&mut self) {
+        self.fac_old = 1e-4;
+        self.last_rejected = false;
+    }
+
+    fn attempt(&mut self, field: &mut dyn Field, t: f64, x: &[f64], f0: &[f64], h: f64, tol: &Tolerance) -> Attempt {
+        let n = x.len();
+        self.k[0].copy_from_slice(f0);
+        let mut stage6 = vec![0.0; n];
+        for s in 1..7 {
+            for i in 0..n {
+                let mut acc = 0.0;
+                for (j, a) in A[s].iter().enumerate().take(s) {
+                    acc += a * self.k[j][i];
+                }
+                self.stage[i] = x[i] + h * acc;
+            }
+            if s == 5 {
+                stage6.copy_from_slice(&self.stage);
+            }
+            field.rhs(t + C[s] * h, &self.stage, &mut self.k[s]);
+            if let Some((state, value)) = first_non_finite(&self.k[s]) {
+                self.last_rejected = true;
+                return Attempt::NonFinite { t: t + C[s] * h, state, value };
+            }
+        }
+        // Stage 7 is evaluated at the 5th-order solution (FSAL).
+        self.x_new.copy_from_slice(&self.stage);
+        for i in 0..n {
+            let mut e = 0.0;
+            for (j, ej) in E.iter().enumerate() {
+                e += ej * self.k[j][i];
+            }
+            self.err[i] = h * e;
+        }
+        let err = tol.norm(&self.err, x, &self.x_new);
+        let expo = 0.2 - BETA * 0.75;
+        let fac11 = err.powf(expo);
+        if err <= 1.0 {
+            let fac = (fac11 / self.fac_old.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+            let mut h_next = h / fac;
+            if self.last_rejected {
+                h_next = h_next.min(h);
+            }
+            self.fac_old = err.max(1e-4);
+            self.last_rejected = false;
+            if self.detect_stiffness {
+                self.stiffness_test(h, &stage6);
+            }
+            self.store_dense(t, x, h);
+            Attempt::Accepted { h_next }
+        } else {
+            self.last_rejected = true;
+            let h_next = if err.is_finite() { h / (fac11 / SAFETY).min(1.0 / FAC_MIN) } else { h * 0.1 };
+            Attempt::Rejected { h_next, cause: RejectCause::Error }
+        }
+    }
+
+    fn x_new(&self) -> &[f64] {
+        &self.x_new
+    }
+
+    fn f_new(&self) -> &[f64] {
+        &self.k[6]
+    }
+
+    fn dense(&self) -> &StepDense {
+        &self.dense
+    }
+
+    fn stiffness_detected(&self) -> bool {
+        self.stiff
+    }
+}
+
+impl Dopri5 {
+    fn store_dense(&mut self, t: f64, x: &[f64], h: f64) {
+        let Dense::Dopri { coeffs } = &mut self.dense.dense else {
+            unreachable!("Dopri5 always stores its own dense output")
+        };
+        let [r1, r2, r3, r4, r5] = coeffs;
+        for i in 0..x.len() {
+            let dx = self.x_new[i] - x[i];
+            let bspl = h * self.k[0][i] - dx;
+            r1[i] = x[i];
+            r2[i] = dx;
+            r3[i] = bspl;
+            r4[i] = dx - h * self.k[6][i] - bspl;
+            let mut acc = 0.0;
+            for (j, dj) in D.iter().enumerate() {
+                acc += dj * self.k[j][i];
+            }
+            r5[i] = h * acc;
+        }
+        self.dense.t0 = t;
+        self.dense.h = h;
+    }
+}

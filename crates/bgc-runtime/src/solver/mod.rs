@@ -1,0 +1,79 @@
+//! The integration methods behind one interface: attempt a step from (t, x) with
+//! f(t, x) known, and on acceptance expose the new state, its derivative and the dense
+//! output of the step.
+
+mod dense;
+mod dopri5;
+mod radau5;
+mod rk4;
+mod rosenbrock;
+pub(crate) mod step_control;
+
+pub(crate) use dense::StepDense;
+pub(crate) use step_control::Tolerance;
+
+use crate::field::Field;
+use crate::options::SolverKind;
+
+/// Why a step was refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum RejectCause {
+    /// The error estimate exceeded the tolerance.
+    Error,
+    /// The implicit method's Newton iteration diverged or stalled.
+    Newton,
+    /// The iteration matrix could not be factored.
+    Singular,
+}
+
+/// The outcome of one step attempt.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Attempt {
+    Accepted { h_next: f64 },
+    Rejected { h_next: f64, cause: RejectCause },
+    /// A stage derivative was NaN or infinite at time `t`.
+    NonFinite { t: f64, state: usize, value: f64 },
+}
+
+/// One integration method.
+pub(crate) trait Stepper {
+    /// The order used for the initial step guess.
+    fn order(&self) -> i32;
+    /// Forget the history (FSAL, controller memory) after a discontinuity.
+    fn reset(&mut self);
+    /// Try a step of size `h` from (t, x), where `f0` = f(t, x).
+    fn attempt(&mut self, field: &mut dyn Field, t: f64, x: &[f64], f0: &[f64], h: f64, tol: &Tolerance) -> Attempt;
+    /// After `Accepted`: the new state.
+    fn x_new(&self) -> &[f64];
+    /// After `Accepted`: f at the new state.
+    fn f_new(&self) -> &[f64];
+    /// After `Accepted`: the interpolant over the step.
+    fn dense(&self) -> &StepDense;
+    /// The fixed step, for fixed-step methods.
+    fn fixed_step(&self) -> Option<f64> {
+        None
+    }
+    /// True once the method has detected that the problem is stiff (Dopri5's test).
+    fn stiffness_detected(&self) -> bool {
+        false
+    }
+    fn lu_decompositions(&self) -> u64 {
+        0
+    }
+}
+
+/// The method for a (non-`Auto`) kind. `Auto` starts as Dopri5 with stiffness detection.
+pub(crate) fn new_stepper(kind: SolverKind, n: usize, fixed_step: f64) -> Box<dyn Stepper> {
+    match kind {
+        SolverKind::Dopri5 => Box::new(dopri5::Dopri5::new(n, false)),
+        SolverKind::Auto => Box::new(dopri5::Dopri5::new(n, true)),
+        SolverKind::Rosenbrock23 => Box::new(rosenbrock::Rosenbrock23::new(n)),
+        SolverKind::Radau5 => Box::new(radau5::Radau5::new(n)),
+        SolverKind::Rk4 => Box::new(rk4::Rk4::new(n, fixed_step)),
+    }
+}
+
+/// The first non-finite entry of `values`, if any.
+pub(crate) fn first_non_finite(values: &[f64]) -> Option<(usize, f64)> {
+    values.iter().position(|v| !v.is_finite()).map(|i| (i, values[i]))
+}
