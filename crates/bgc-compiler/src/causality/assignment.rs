@@ -1,12 +1,22 @@
 //! The result of causality assignment: one causal stroke per bond.
 
-use crate::graph::{bond_side, BondGraph, BondId, ElementId};
+use crate::graph::{BondGraph, BondId, ElementId, bond_side};
 
 /// Which end of a bond a quantity is imposed by.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Side {
     From,
     To,
+}
+
+impl Side {
+    /// The other end of the bond.
+    pub fn opposite(self) -> Side {
+        match self {
+            Side::From => Side::To,
+            Side::To => Side::From,
+        }
+    }
 }
 
 /// A causal stroke for every bond: `effort_by[b]` is the end that imposes the effort

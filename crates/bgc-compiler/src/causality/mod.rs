@@ -1,5 +1,121 @@
 //! Causality assignment (SCAP) on the flat bond graph, and causal-conflict diagnostics.
+//!
+//! The order follows LANGUAGE.md §9: (1) sources and detectors, whose causality is
+//! fixed (Se/MSe/Df impose effort, Sf/MSf/De impose flow); (2) storage elements in
+//! integral causality (I receives effort, C receives flow), in declaration order;
+//! (3) resistors: first those given a single nonlinear law form, in that form's
+//! causality, then the rest; (4) any bond still open, between junctions and two-ports.
+//! Propagation through junctions, TF and GY follows every step. A choice whose
+//! propagation would end in a conflict is reversed; a storage element that cannot get
+//! integral causality ends in derivative causality.
+//!
+//! Preferred (single-form) resistors come after the storage elements, not with the
+//! sources: honouring an R's law form first could push a C or I into derivative
+//! causality (Sf, R and C on one 0-junction), which costs far more than inverting the
+//! R's law.
+//!
+//! Derivative causality and algebraic loops are not errors here; [`Report`] lists them
+//! for the equations stage, which reports them. Only conflicts are diagnosed.
 
 mod assignment;
+pub mod codes;
+mod conflict;
+mod laws;
+mod scap;
+#[cfg(test)]
+pub(crate) mod test_graph;
+#[cfg(test)]
+mod tests;
 
 pub use assignment::{Assignment, Side};
+pub(crate) use conflict::describe;
+
+use bgc_parser::Diagnostic;
+
+use crate::graph::{BondGraph, BondId, ElementId, ElementKind};
+
+/// What the assignment had to do beyond following preferences, for the equations
+/// stage and for notes.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Report {
+    /// I and C elements in derivative causality, in declaration order.
+    pub derivative: Vec<ElementId>,
+    /// Bonds whose causality was chosen rather than forced by propagation: resistor
+    /// choices and open junction bonds, in the order chosen. Each closes a zero-order
+    /// causal path, i.e. an algebraic loop for the equations stage.
+    pub arbitrary: Vec<BondId>,
+    /// Resistors given a single law form but used in the other causality (their law
+    /// must be inverted), in declaration order.
+    pub against_law: Vec<ElementId>,
+    /// The bonds at which conflicts happen, in order of the diagnostics.
+    pub conflicts: Vec<BondId>,
+}
+
+/// Everything causality assignment finds.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// `None` exactly when there is a conflict.
+    pub assignment: Option<Assignment>,
+    pub report: Report,
+    /// One error per independent conflict, in a deterministic order.
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+/// Assigns a causal stroke to every bond. `None` only when a conflict makes the
+/// equations impossible (with one diagnostic per conflict).
+pub fn assign(graph: &BondGraph) -> (Option<Assignment>, Vec<Diagnostic>) {
+    let outcome = assign_with_report(graph);
+    (outcome.assignment, outcome.diagnostics)
+}
+
+/// [`assign`], plus which storage elements ended in derivative causality, which
+/// bonds were chosen arbitrarily, and where the conflicts are.
+pub fn assign_with_report(graph: &BondGraph) -> Outcome {
+    let mut run = scap::Scap::new(graph);
+    run.run();
+    let diagnostics: Vec<Diagnostic> = run
+        .conflicts
+        .iter()
+        .map(|conflict| conflict::diagnose(graph, &run.cause, conflict))
+        .collect();
+    let mut report = Report {
+        arbitrary: run.arbitrary.clone(),
+        ..Report::default()
+    };
+    for conflict in &run.conflicts {
+        for bond in conflict.bonds(graph) {
+            if !report.conflicts.contains(&bond) {
+                report.conflicts.push(bond);
+            }
+        }
+    }
+    let effort_by: Vec<Side> = run
+        .effort_by
+        .iter()
+        .map(|side| side.expect("phase 4 assigns every open bond"))
+        .collect();
+    let assignment = Assignment { effort_by };
+    for (index, element) in graph.elements.iter().enumerate() {
+        let id = ElementId(index as u32);
+        let Some(&bond) = element.ports.first() else {
+            continue;
+        };
+        let imposes_effort = assignment.imposes_effort(graph, id, bond);
+        match element.kind {
+            ElementKind::I if imposes_effort => report.derivative.push(id),
+            ElementKind::C if !imposes_effort => report.derivative.push(id),
+            ElementKind::R | ElementKind::MR
+                if laws::resistor_laws(element).is_against(imposes_effort) =>
+            {
+                report.against_law.push(id)
+            }
+            _ => {}
+        }
+    }
+    let assignment = diagnostics.is_empty().then_some(assignment);
+    Outcome {
+        assignment,
+        report,
+        diagnostics,
+    }
+}

@@ -1,0 +1,433 @@
+//! The sequential causality assignment procedure (SCAP): fixed causalities, then
+//! storage elements preferring integral causality, then resistors, then whatever is
+//! left, propagating through junctions, TF and GY after each choice.
+//!
+//! Propagation is a worklist over junctions and two-ports. Each junction keeps two
+//! counters (bonds still open, bonds fixing its shared variable), so visiting it costs
+//! O(1) unless it has something to pass on, and each bond is assigned once per attempt:
+//! the whole procedure is linear in the size of the graph. Every assignment records its
+//! cause (who forced it, and from which bond), which is the predecessor array the
+//! conflict diagnostics walk back along.
+
+use std::collections::VecDeque;
+
+use super::assignment::Side;
+use super::conflict::Conflict;
+use super::laws::{ResistorLaws, resistor_laws};
+use crate::graph::{BondGraph, BondId, ElementId, ElementKind, bond_side};
+
+/// Why a bond got its causality.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum How {
+    /// A source or detector whose causality is fixed.
+    Fixed,
+    /// A storage element's preferred (integral) causality.
+    Storage,
+    /// A resistor's chosen causality.
+    Resistor,
+    /// Chosen arbitrarily on a bond between junctions and two-ports.
+    Arbitrary,
+    /// Passed on by a junction.
+    Junction,
+    /// Passed through a TF or GY.
+    TwoPort,
+}
+
+/// The provenance of one bond's causality: `by` forced it, because of bond `from`.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Cause {
+    pub by: ElementId,
+    pub how: How,
+    pub from: Option<BondId>,
+}
+
+/// The working state of one run of the procedure.
+pub(super) struct Scap<'g> {
+    graph: &'g BondGraph,
+    pub effort_by: Vec<Option<Side>>,
+    pub cause: Vec<Option<Cause>>,
+    /// Per junction: its bonds still without causality.
+    open: Vec<u32>,
+    /// Per junction: its bonds that fix its shared variable (the "strong" bonds).
+    strong: Vec<u32>,
+    /// Per junction: the bond assigned most recently, the cause of what it passes on.
+    last_set: Vec<Option<BondId>>,
+    /// Per element: already part of a recorded conflict (so it is reported once).
+    in_conflict: Vec<bool>,
+    queue: VecDeque<ElementId>,
+    /// Every assignment in order, so a failed attempt can be undone.
+    trail: Vec<BondId>,
+    pub conflicts: Vec<Conflict>,
+    /// Bonds whose causality was chosen rather than forced (phases 3 and 4).
+    pub arbitrary: Vec<BondId>,
+}
+
+impl<'g> Scap<'g> {
+    pub fn new(graph: &'g BondGraph) -> Scap<'g> {
+        let n_elements = graph.elements.len();
+        let mut open = vec![0; n_elements];
+        for bond in &graph.bonds {
+            open[bond.from.element.index()] += 1;
+            if bond.to.element != bond.from.element {
+                open[bond.to.element.index()] += 1;
+            }
+        }
+        Scap {
+            graph,
+            effort_by: vec![None; graph.bonds.len()],
+            cause: vec![None; graph.bonds.len()],
+            open,
+            strong: vec![0; n_elements],
+            last_set: vec![None; n_elements],
+            in_conflict: vec![false; n_elements],
+            queue: VecDeque::new(),
+            trail: Vec::with_capacity(graph.bonds.len()),
+            conflicts: Vec::new(),
+            arbitrary: Vec::new(),
+        }
+    }
+
+    /// Runs the four phases in order.
+    pub fn run(&mut self) {
+        self.fix_sources();
+        self.choose_storage();
+        self.choose_resistors();
+        self.choose_remaining();
+    }
+
+    /// Phase 1: sources and detectors. All are set before any propagation, so two
+    /// sources meeting at a junction show up as a conflict *of that junction*.
+    fn fix_sources(&mut self) {
+        let graph = self.graph;
+        for (index, element) in graph.elements.iter().enumerate() {
+            let id = ElementId(index as u32);
+            let Some(imposes_effort) = fixed_causality(element.kind) else {
+                continue;
+            };
+            let Some(&bond) = element.ports.first() else {
+                continue;
+            };
+            let side = effort_side(graph, id, bond, imposes_effort);
+            match self.effort_by[bond.index()] {
+                None => self.set(
+                    bond,
+                    side,
+                    Cause {
+                        by: id,
+                        how: How::Fixed,
+                        from: None,
+                    },
+                ),
+                Some(existing) if existing != side => {
+                    let first = self.cause[bond.index()].map_or(id, |cause| cause.by);
+                    self.conflicts.push(Conflict::DoublyFixed {
+                        bond,
+                        first,
+                        second: id,
+                    });
+                }
+                Some(_) => {}
+            }
+        }
+        self.propagate();
+    }
+
+    /// Phase 2: I receives effort, C receives flow, in declaration order; one that
+    /// propagation has already decided keeps what it got (derivative causality).
+    fn choose_storage(&mut self) {
+        let graph = self.graph;
+        for (index, element) in graph.elements.iter().enumerate() {
+            let id = ElementId(index as u32);
+            let imposes_effort = match element.kind {
+                ElementKind::I => false,
+                ElementKind::C => true,
+                _ => continue,
+            };
+            let Some(&bond) = element.ports.first() else {
+                continue;
+            };
+            if self.effort_by[bond.index()].is_none() {
+                let side = effort_side(graph, id, bond, imposes_effort);
+                self.attempt(
+                    bond,
+                    side,
+                    Cause {
+                        by: id,
+                        how: How::Storage,
+                        from: None,
+                    },
+                );
+            }
+        }
+    }
+
+    /// Phase 3: resistors still open. Those with a single nonlinear law form go first,
+    /// in the causality of that form; then the rest (either causality is fine).
+    fn choose_resistors(&mut self) {
+        let graph = self.graph;
+        let resistors: Vec<(ElementId, ResistorLaws)> = graph
+            .elements
+            .iter()
+            .enumerate()
+            .filter(|(_, element)| matches!(element.kind, ElementKind::R | ElementKind::MR))
+            .map(|(index, element)| (ElementId(index as u32), resistor_laws(element)))
+            .collect();
+        let preferred = resistors.iter().filter(|(_, laws)| laws.is_preferred());
+        let free = resistors.iter().filter(|(_, laws)| !laws.is_preferred());
+        for &(id, laws) in preferred.chain(free) {
+            let Some(&bond) = graph.elements[id.index()].ports.first() else {
+                continue;
+            };
+            if self.effort_by[bond.index()].is_none() {
+                let side = effort_side(graph, id, bond, laws.prefers_imposing_effort());
+                self.arbitrary.push(bond);
+                self.attempt(
+                    bond,
+                    side,
+                    Cause {
+                        by: id,
+                        how: How::Resistor,
+                        from: None,
+                    },
+                );
+            }
+        }
+    }
+
+    /// Phase 4: bonds between junctions and two-ports that nothing decided (a
+    /// zero-order causal loop): the lowest open bond gets effort imposed by its `from`
+    /// end. The cursor only moves forward, so this phase is linear too.
+    fn choose_remaining(&mut self) {
+        for index in 0..self.graph.bonds.len() {
+            if self.effort_by[index].is_none() {
+                let bond = BondId(index as u32);
+                let by = self.graph.bonds[index].from.element;
+                self.arbitrary.push(bond);
+                self.attempt(
+                    bond,
+                    Side::From,
+                    Cause {
+                        by,
+                        how: How::Arbitrary,
+                        from: None,
+                    },
+                );
+            }
+        }
+    }
+
+    /// Tries a choice; if its propagation runs into a conflict, undoes it and tries the
+    /// opposite. If both fail, the preferred choice stays, with its conflicts.
+    fn attempt(&mut self, bond: BondId, side: Side, cause: Cause) {
+        let mark = (self.trail.len(), self.conflicts.len());
+        for try_side in [side, side.opposite()] {
+            self.set(bond, try_side, cause);
+            self.propagate();
+            if self.conflicts.len() == mark.1 {
+                return;
+            }
+            self.undo_to(mark);
+        }
+        self.set(bond, side, cause);
+        self.propagate();
+    }
+
+    fn undo_to(&mut self, (trail_len, conflicts_len): (usize, usize)) {
+        while self.trail.len() > trail_len {
+            let bond = self.trail.pop().expect("trail is longer than the mark");
+            self.unset(bond);
+        }
+        for conflict in self.conflicts.drain(conflicts_len..) {
+            self.in_conflict[conflict.element().index()] = false;
+        }
+        self.queue.clear();
+    }
+
+    /// Assigns an open bond and queues the elements that may pass it on.
+    fn set(&mut self, bond: BondId, side: Side, cause: Cause) {
+        debug_assert!(
+            self.effort_by[bond.index()].is_none(),
+            "bond {bond:?} assigned twice"
+        );
+        self.effort_by[bond.index()] = Some(side);
+        self.cause[bond.index()] = Some(cause);
+        self.trail.push(bond);
+        for element in self.ends(bond) {
+            if is_junction(self.graph.elements[element.index()].kind) {
+                self.open[element.index()] -= 1;
+                if side == self.strong_side(element, bond) {
+                    self.strong[element.index()] += 1;
+                }
+                self.last_set[element.index()] = Some(bond);
+            }
+            self.queue.push_back(element);
+        }
+    }
+
+    fn unset(&mut self, bond: BondId) {
+        let side = self.effort_by[bond.index()]
+            .take()
+            .expect("undone bond was assigned");
+        self.cause[bond.index()] = None;
+        for element in self.ends(bond) {
+            if is_junction(self.graph.elements[element.index()].kind) {
+                self.open[element.index()] += 1;
+                if side == self.strong_side(element, bond) {
+                    self.strong[element.index()] -= 1;
+                }
+            }
+        }
+    }
+
+    /// The distinct elements at the two ends of a bond.
+    fn ends(&self, bond: BondId) -> impl Iterator<Item = ElementId> + use<> {
+        let b = &self.graph.bonds[bond.index()];
+        let to = (b.to.element != b.from.element).then_some(b.to.element);
+        std::iter::once(b.from.element).chain(to)
+    }
+
+    /// The `effort_by` value that makes `bond` fix the shared variable of `junction`:
+    /// on a 0-junction the far end imposes the effort, on a 1-junction the far end
+    /// imposes the flow (so the junction imposes the effort).
+    fn strong_side(&self, junction: ElementId, bond: BondId) -> Side {
+        let own = bond_side(self.graph, junction, bond);
+        match self.graph.elements[junction.index()].kind {
+            ElementKind::Zero => own.opposite(),
+            _ => own,
+        }
+    }
+
+    fn propagate(&mut self) {
+        while let Some(element) = self.queue.pop_front() {
+            match self.graph.elements[element.index()].kind {
+                ElementKind::Zero | ElementKind::One => self.visit_junction(element),
+                ElementKind::TF | ElementKind::MTF => self.visit_two_port(element, true),
+                ElementKind::GY | ElementKind::MGY => self.visit_two_port(element, false),
+                _ => {}
+            }
+        }
+    }
+
+    fn visit_junction(&mut self, junction: ElementId) {
+        let (open, strong) = (self.open[junction.index()], self.strong[junction.index()]);
+        let graph = self.graph;
+        let ports = &graph.elements[junction.index()].ports;
+        if strong >= 2 && !self.in_conflict[junction.index()] {
+            let bonds: Vec<BondId> = ports
+                .iter()
+                .copied()
+                .filter(|&b| self.is_strong(junction, b))
+                .collect();
+            let last = self.last_set[junction.index()].filter(|&b| self.is_strong(junction, b));
+            let primary = last
+                .or(bonds.last().copied())
+                .expect("a strong bond exists");
+            self.in_conflict[junction.index()] = true;
+            self.conflicts.push(Conflict::Overdetermined {
+                junction,
+                bonds,
+                primary,
+            });
+        }
+        if strong >= 1 && open > 0 {
+            let from = ports.iter().copied().find(|&b| self.is_strong(junction, b));
+            let cause = Cause {
+                by: junction,
+                how: How::Junction,
+                from,
+            };
+            for &bond in ports {
+                if self.effort_by[bond.index()].is_none() {
+                    let side = self.strong_side(junction, bond).opposite();
+                    self.set(bond, side, cause);
+                }
+            }
+        } else if strong == 0 && open == 1 {
+            let bond = ports
+                .iter()
+                .copied()
+                .find(|b| self.effort_by[b.index()].is_none());
+            let bond = bond.expect("the open counter matches the ports");
+            let from = self.last_set[junction.index()];
+            let side = self.strong_side(junction, bond);
+            self.set(
+                bond,
+                side,
+                Cause {
+                    by: junction,
+                    how: How::Junction,
+                    from,
+                },
+            );
+        } else if strong == 0 && open == 0 && !self.in_conflict[junction.index()] {
+            self.in_conflict[junction.index()] = true;
+            self.conflicts.push(Conflict::Underdetermined { junction });
+        }
+    }
+
+    fn is_strong(&self, junction: ElementId, bond: BondId) -> bool {
+        self.effort_by[bond.index()] == Some(self.strong_side(junction, bond))
+    }
+
+    /// A TF passes effort through (it imposes effort on exactly one port); a GY
+    /// imposes effort on both ports or on neither.
+    fn visit_two_port(&mut self, element: ElementId, is_transformer: bool) {
+        let graph = self.graph;
+        let &[port1, port2] = graph.elements[element.index()].ports.as_slice() else {
+            return;
+        };
+        let imposes = |scap: &Self, bond: BondId| {
+            scap.effort_by[bond.index()].map(|side| side == bond_side(scap.graph, element, bond))
+        };
+        // For a TF the two ports impose effort oppositely, for a GY alike.
+        let partner = |imposes_effort: bool| imposes_effort != is_transformer;
+        match (imposes(self, port1), imposes(self, port2)) {
+            (Some(a), Some(b)) => {
+                if b != partner(a) && !self.in_conflict[element.index()] {
+                    self.in_conflict[element.index()] = true;
+                    self.conflicts.push(Conflict::TwoPort {
+                        element,
+                        ports: [port1, port2],
+                    });
+                }
+            }
+            (Some(known), None) => self.pass_through(element, port1, port2, partner(known)),
+            (None, Some(known)) => self.pass_through(element, port2, port1, partner(known)),
+            (None, None) => {}
+        }
+    }
+
+    fn pass_through(&mut self, element: ElementId, from: BondId, to: BondId, imposes_effort: bool) {
+        let side = effort_side(self.graph, element, to, imposes_effort);
+        self.set(
+            to,
+            side,
+            Cause {
+                by: element,
+                how: How::TwoPort,
+                from: Some(from),
+            },
+        );
+    }
+}
+
+/// `Some(true)` for elements that always impose effort (Se, MSe, and Df, whose effort
+/// is zero), `Some(false)` for those that always impose flow (Sf, MSf, and De, whose
+/// flow is zero), `None` for the rest.
+pub(super) fn fixed_causality(kind: ElementKind) -> Option<bool> {
+    match kind {
+        ElementKind::Se | ElementKind::MSe | ElementKind::Df => Some(true),
+        ElementKind::Sf | ElementKind::MSf | ElementKind::De => Some(false),
+        _ => None,
+    }
+}
+
+fn is_junction(kind: ElementKind) -> bool {
+    matches!(kind, ElementKind::Zero | ElementKind::One)
+}
+
+/// The `effort_by` value for `bond` when `element` does (or does not) impose its effort.
+fn effort_side(graph: &BondGraph, element: ElementId, bond: BondId, imposes_effort: bool) -> Side {
+    let own = bond_side(graph, element, bond);
+    if imposes_effort { own } else { own.opposite() }
+}
