@@ -4,6 +4,7 @@
 //! CSV, JSON and plots; the compiler and the runtime reach the outside through it.
 
 pub mod args;
+pub mod freq;
 pub mod output;
 pub mod plot;
 pub mod render;
