@@ -1,0 +1,312 @@
+//! The interpreter: an `ode::System` lowered to register code, run as a
+//! `bgc_runtime::System`.
+//!
+//! [`lower`] turns the DAG into flat instruction lists (one each for setup, rhs, roots,
+//! outputs and the Jacobian) over one `f64` buffer; [`Program`] runs them. A call
+//! copies `t` and `x` into their registers, runs its list and copies results out: no
+//! hashing, string lookups or allocation.
+
+mod exec;
+pub mod lower;
+pub mod newton;
+pub mod program;
+
+use std::collections::HashMap;
+
+use bgc_runtime::{Crossing, System};
+
+use crate::ode::{self, CmpOp};
+use exec::Failure;
+use newton::NewtonWork;
+use program::{Lowered, RegKind};
+
+/// A `--param` override the system cannot take.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ParamError {
+    #[error("there is no parameter `{name}`; parameters that can be set: {}", list(.overridable))]
+    Unknown {
+        name: String,
+        overridable: Vec<String>,
+    },
+    #[error(
+        "parameter `{name}` is computed inside the model and cannot be set; parameters that can be set: {}",
+        list(.overridable)
+    )]
+    NotOverridable {
+        name: String,
+        overridable: Vec<String>,
+    },
+}
+
+fn list(names: &[String]) -> String {
+    if names.is_empty() {
+        "none".to_string()
+    } else {
+        names.join(", ")
+    }
+}
+
+/// An interpreted system, ready to simulate.
+pub struct Program {
+    code: Lowered,
+    regs: Vec<f64>,
+    work: Vec<NewtonWork>,
+    ops: Vec<CmpOp>,
+    pattern: Option<Vec<(u32, u32)>>,
+    event_times: Vec<(f64, usize)>,
+    state_names: Vec<String>,
+    output_names: Vec<String>,
+    origins: Vec<String>,
+    /// Per Newton block, its variables' names, for the failure message.
+    block_vars: Vec<String>,
+    last_error: Option<String>,
+}
+
+impl Program {
+    /// Lower `sys`, apply `overrides` (by param name) and evaluate the params in order,
+    /// so params derived from overridden ones follow them.
+    pub fn new(sys: &ode::System, overrides: &[(String, f64)]) -> Result<Program, ParamError> {
+        let overridden = resolve_overrides(sys, overrides)?;
+        let code = lower::lower(sys);
+        let mut regs = vec![0.0; code.regs.len()];
+        for (slot, kind) in regs.iter_mut().zip(&code.regs) {
+            if let RegKind::Const(v) = *kind {
+                *slot = v;
+            }
+        }
+        let mut work: Vec<NewtonWork> = code
+            .blocks
+            .iter()
+            .map(|b| NewtonWork::new(b.vars.len()))
+            .collect();
+        let mut failure: Failure = None;
+        for (param, value) in code.params.iter().zip(&overridden) {
+            match value {
+                Some(v) => regs[param.reg as usize] = *v,
+                None => exec::run(
+                    &param.code,
+                    &mut regs,
+                    &code.blocks,
+                    &mut work,
+                    &mut failure,
+                ),
+            }
+        }
+        exec::run(
+            &code.setup,
+            &mut regs,
+            &code.blocks,
+            &mut work,
+            &mut failure,
+        );
+        let event_times = (code.event_times.iter().enumerate())
+            .filter_map(|(i, r)| r.map(|r| (regs[r as usize], i)))
+            .collect();
+        let state_names: Vec<String> = sys.states.iter().map(|s| s.name.clone()).collect();
+        let output_names = if sys.outputs.is_empty() {
+            state_names.clone()
+        } else {
+            sys.outputs.iter().map(|o| o.name.clone()).collect()
+        };
+        let block_vars = sys
+            .steps
+            .iter()
+            .filter_map(|s| match s {
+                ode::Step::Newton { vars, .. } => Some(
+                    vars.iter()
+                        .map(|v| format!("`{}`", sys.vars[*v as usize].name))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                ),
+                ode::Step::Assign { .. } => None,
+            })
+            .collect();
+        Ok(Program {
+            regs,
+            work,
+            ops: sys.relations.iter().map(|r| r.op).collect(),
+            pattern: sys
+                .jacobian
+                .as_ref()
+                .map(|j| j.iter().map(|e| (e.row, e.col)).collect()),
+            event_times,
+            state_names,
+            output_names,
+            origins: sys.relations.iter().map(|r| r.origin.clone()).collect(),
+            block_vars,
+            last_error: None,
+            code,
+        })
+    }
+
+    pub fn state_names(&self) -> &[String] {
+        &self.state_names
+    }
+
+    /// The recorded columns: the outputs, or every state when the model has none.
+    pub fn output_names(&self) -> &[String] {
+        &self.output_names
+    }
+
+    /// Where relation (guard) `i` came from, for messages.
+    pub fn root_origin(&self, i: usize) -> &str {
+        &self.origins[i]
+    }
+
+    /// Why the last evaluation produced NaN on purpose (a Newton block that failed).
+    pub fn last_error(&self) -> Option<&str> {
+        self.last_error.as_deref()
+    }
+
+    /// The lowered code (for inspection and the code generator's tests).
+    pub fn lowered(&self) -> &Lowered {
+        &self.code
+    }
+
+    fn load(&mut self, t: f64, x: &[f64]) {
+        self.regs[self.code.time as usize] = t;
+        for (&reg, &v) in self.code.states.iter().zip(x) {
+            self.regs[reg as usize] = v;
+        }
+    }
+
+    /// Run one of the runtime programs, chosen by `pick`, at (t, x).
+    fn run(&mut self, t: f64, x: &[f64], pick: fn(&Lowered) -> &[program::Instr]) {
+        self.load(t, x);
+        let mut failure: Failure = None;
+        exec::run(
+            pick(&self.code),
+            &mut self.regs,
+            &self.code.blocks,
+            &mut self.work,
+            &mut failure,
+        );
+        if let Some((block, why)) = failure {
+            self.last_error = Some(format!(
+                "the algebraic loop in {} {why} at t = {t}",
+                self.block_vars[block as usize]
+            ));
+        }
+    }
+
+    fn read(&self, regs: &[program::Reg], out: &mut [f64]) {
+        for (o, &r) in out.iter_mut().zip(regs) {
+            *o = self.regs[r as usize];
+        }
+    }
+}
+
+/// Per param, its overriding value; errors name the params that can be set.
+fn resolve_overrides(
+    sys: &ode::System,
+    overrides: &[(String, f64)],
+) -> Result<Vec<Option<f64>>, ParamError> {
+    let by_name: HashMap<&str, usize> = sys
+        .params
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (p.name.as_str(), i))
+        .collect();
+    let settable = || {
+        sys.params
+            .iter()
+            .filter(|p| p.overridable)
+            .map(|p| p.name.clone())
+            .collect()
+    };
+    let mut values = vec![None; sys.params.len()];
+    for (name, value) in overrides {
+        match by_name.get(name.as_str()) {
+            None => {
+                return Err(ParamError::Unknown {
+                    name: name.clone(),
+                    overridable: settable(),
+                });
+            }
+            Some(&i) if !sys.params[i].overridable => {
+                return Err(ParamError::NotOverridable {
+                    name: name.clone(),
+                    overridable: settable(),
+                });
+            }
+            Some(&i) => values[i] = Some(*value),
+        }
+    }
+    Ok(values)
+}
+
+impl System for Program {
+    fn n_states(&self) -> usize {
+        self.code.states.len()
+    }
+
+    fn n_roots(&self) -> usize {
+        self.code.guards.len()
+    }
+
+    fn n_outputs(&self) -> usize {
+        self.code.output_values.len()
+    }
+
+    fn initial_state(&mut self, _t0: f64, x: &mut [f64]) {
+        self.work.iter_mut().for_each(NewtonWork::reset);
+        self.last_error = None;
+        self.read(&self.code.init, x);
+    }
+
+    fn init_modes(&mut self, t: f64, x: &[f64]) {
+        self.run(t, x, |c| &c.roots);
+        for (i, op) in self.ops.iter().enumerate() {
+            let g = self.regs[self.code.guards[i] as usize];
+            self.regs[self.code.modes[i] as usize] = if op.holds(g) { 1.0 } else { 0.0 };
+        }
+    }
+
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.run(t, x, |c| &c.rhs);
+        self.read(&self.code.derivatives, dx);
+    }
+
+    fn jacobian_pattern(&self) -> Option<&[(u32, u32)]> {
+        self.pattern.as_deref()
+    }
+
+    fn jacobian(&mut self, t: f64, x: &[f64], values: &mut [f64]) {
+        self.run(t, x, |c| &c.jacobian);
+        self.read(&self.code.jacobian_values, values);
+    }
+
+    fn roots(&mut self, t: f64, x: &[f64], g: &mut [f64]) {
+        self.run(t, x, |c| &c.roots);
+        self.read(&self.code.guards, g);
+    }
+
+    fn time_events(&mut self, t0: f64, t_end: f64, out: &mut Vec<(f64, usize)>) {
+        out.extend(
+            self.event_times
+                .iter()
+                .filter(|(t, _)| (t0..=t_end).contains(t)),
+        );
+    }
+
+    fn apply_event(&mut self, _t: f64, _x: &mut [f64], crossings: &[Crossing]) -> bool {
+        for c in crossings {
+            let on = self.ops[c.root].after_crossing(c.rising);
+            self.set_mode(c.root, on);
+        }
+        true
+    }
+
+    fn mode(&self, root: usize) -> bool {
+        self.regs[self.code.modes[root] as usize] != 0.0
+    }
+
+    fn set_mode(&mut self, root: usize, value: bool) {
+        self.regs[self.code.modes[root] as usize] = if value { 1.0 } else { 0.0 };
+    }
+
+    fn outputs(&mut self, t: f64, x: &[f64], y: &mut [f64]) {
+        self.run(t, x, |c| &c.outputs);
+        self.read(&self.code.output_values, y);
+    }
+}
