@@ -7,12 +7,9 @@
 //! `interp::Program` (a `bgc_runtime::System`) or `codegen::emit` (Rust text).
 
 pub mod causality;
-pub mod emit;
-pub mod equations;
 pub mod graph;
 pub mod interp;
 pub mod ode;
-pub mod ode_eval;
 pub mod stdlib;
 mod world;
 
