@@ -7,6 +7,7 @@
 //! `interp::Program` (a `bgc_runtime::System`) or `codegen::emit` (Rust text).
 
 pub mod causality;
+pub mod dot;
 pub mod graph;
 pub mod interp;
 pub mod ode;

@@ -117,7 +117,7 @@ impl Explainer<'_> {
                 self.through(bond)
             ));
         }
-        diag = self.with_chain_labels(diag, bonds, primary);
+        diag = self.with_chain_labels(diag, bonds, Some(primary));
         let origins: Vec<ElementId> = bonds.iter().map(|&b| self.origin(b)).collect();
         diag = self.with_detector_notes(diag, &origins);
         let hint = match self.element(junction).kind {
@@ -153,7 +153,7 @@ impl Explainer<'_> {
                 self.through(bond)
             ));
         }
-        diag = self.with_chain_labels(diag, ports, ports[0]);
+        diag = self.with_chain_labels(diag, ports, None);
         let origins: Vec<ElementId> = ports.iter().map(|&b| self.origin(b)).collect();
         diag = self.with_detector_notes(diag, &origins);
         let hint = match kind {
@@ -192,7 +192,7 @@ impl Explainer<'_> {
                 self.through(*bond)
             ));
         }
-        diag = self.with_chain_labels(diag, &ports, ports[1]);
+        diag = self.with_chain_labels(diag, &ports, Some(ports[1]));
         let origins = ports.map(|b| self.origin(b));
         diag = self.with_detector_notes(diag, &origins);
         diag.with_hint("put a storage element (I on a 1-junction, C on a 0-junction) on one side to decouple them")
@@ -222,9 +222,9 @@ impl Explainer<'_> {
         &self,
         mut diag: Diagnostic,
         bonds: &[BondId],
-        primary: BondId,
+        primary: Option<BondId>,
     ) -> Diagnostic {
-        let mut seen = vec![primary];
+        let mut seen: Vec<BondId> = primary.into_iter().collect();
         for &start in bonds {
             for bond in self.chain(start) {
                 if seen.contains(&bond) {

@@ -20,6 +20,8 @@
 mod assignment;
 pub mod codes;
 mod conflict;
+#[cfg(test)]
+mod conflict_tests;
 mod laws;
 mod scap;
 #[cfg(test)]
