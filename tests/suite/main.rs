@@ -1,1 +1,3 @@
-//! One integration binary for every data-driven test.
+//! One integration binary for every data-driven test (faster to build, runs in parallel).
+
+mod tidy;
