@@ -7,11 +7,14 @@
 //! `interp::Program` (a `bgc_runtime::System`) or `codegen::emit` (Rust text).
 
 pub mod causality;
+pub mod frontend;
 pub mod dot;
 pub mod graph;
 pub mod interp;
 pub mod ode;
 pub mod stdlib;
+mod memory_world;
 mod world;
 
+pub use memory_world::MemoryWorld;
 pub use world::{ImportError, World};

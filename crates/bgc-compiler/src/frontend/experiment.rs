@@ -1,0 +1,106 @@
+//! The model's `experiment { … }` block, checked and converted to `graph::Experiment`.
+
+use std::collections::HashMap;
+
+use bgc_parser::Diagnostic;
+use bgc_parser::ast::{Setting, SettingValue};
+
+use super::codes;
+use super::exprs::{Ctx, Limit};
+use super::flatten::Flattener;
+use super::names::did_you_mean;
+use super::params::{eval_const, param_values};
+
+const NUMERIC: &[&str] = &[
+    "start",
+    "stop",
+    "interval",
+    "tolerance",
+    "rtol",
+    "atol",
+    "max_step",
+];
+
+impl<'a> Flattener<'a> {
+    /// Read the experiment settings (after params are ordered, so defaults evaluate).
+    pub fn lower_experiment(&mut self, model_scope: usize) {
+        let Some(settings) = self.experiment else {
+            return;
+        };
+        let values = param_values(&self.graph);
+        let mut seen: HashMap<&str, &Setting> = HashMap::new();
+        for setting in settings {
+            let name = setting.name.name.as_str();
+            // `tolerance` is another spelling of `rtol`.
+            let key = if name == "tolerance" { "rtol" } else { name };
+            if name != "solver" && !NUMERIC.contains(&name) {
+                let mut diag = Diagnostic::warning(
+                    codes::UNKNOWN_SETTING,
+                    setting.name.span,
+                    format!("unknown experiment setting `{name}` (ignored)"),
+                );
+                let known = NUMERIC.iter().copied().chain(["solver"]);
+                if let Some(hint) = did_you_mean(name, known) {
+                    diag = diag.with_hint(hint);
+                }
+                self.diags.push(diag);
+                continue;
+            }
+            if let Some(first) = seen.get(key) {
+                self.diags.push(
+                    Diagnostic::error(
+                        codes::DUPLICATE_EXPERIMENT,
+                        setting.name.span,
+                        format!("`{name}` is set twice"),
+                    )
+                    .with_secondary(first.name.span, "first set here"),
+                );
+                continue;
+            }
+            seen.insert(key, setting);
+            match (&setting.value, name) {
+                (SettingValue::Str { value, .. }, "solver") => {
+                    self.graph.experiment.solver = Some(value.clone())
+                }
+                (SettingValue::Expr(_), "solver") => self.diags.push(
+                    Diagnostic::error(
+                        codes::INVALID_SETTING,
+                        setting.span,
+                        "`solver` is a name in quotes",
+                    )
+                    .with_hint("e.g. `solver = \"bdf\";`"),
+                ),
+                (SettingValue::Str { span, .. }, _) => self.diags.push(
+                    Diagnostic::error(
+                        codes::INVALID_SETTING,
+                        *span,
+                        format!("`{name}` is a number, not text"),
+                    )
+                    .with_hint(format!("e.g. `{name} = 1 [s];`")),
+                ),
+                (SettingValue::Expr(expr), _) => {
+                    let what = format!("the experiment setting `{name}`");
+                    let mut ctx = Ctx::new(
+                        model_scope,
+                        None,
+                        Limit::Constant {
+                            code: codes::INVALID_SETTING,
+                            what,
+                        },
+                    );
+                    let lowered = self.lower_expr(expr, &mut ctx);
+                    let value = eval_const(&lowered, &values);
+                    let slot = match key {
+                        "start" => &mut self.graph.experiment.start,
+                        "stop" => &mut self.graph.experiment.stop,
+                        "interval" => &mut self.graph.experiment.interval,
+                        "rtol" => &mut self.graph.experiment.rtol,
+                        "atol" => &mut self.graph.experiment.atol,
+                        _ => &mut self.graph.experiment.max_step,
+                    };
+                    *slot = value;
+                }
+            }
+        }
+    }
+}

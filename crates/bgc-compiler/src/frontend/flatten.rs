@@ -1,0 +1,623 @@
+//! Phase one of flattening: walk the model and, recursively, every capsule instance,
+//! declaring names, creating elements, params, signals and instances, and queueing
+//! every expression for phase two (`exprs`), which runs once all names exist.
+
+use std::collections::{HashMap, HashSet};
+
+use bgc_parser::ast::{self, Stmt};
+use bgc_parser::{Diagnostic, Span};
+
+use super::codes;
+use super::imports::{ItemRef, Modules};
+use super::names::{did_you_mean, or_list};
+use super::scope::{ElementBonds, Entry, Link, PortSlot, Scope, ScopeId};
+use crate::graph::{
+    BondGraph, Element, ElementKind, Expr, Instance, InstanceId, Param, ParamId, Signal, SignalId,
+    SignalKind,
+};
+
+/// Capsules nested deeper than this are refused with a diagnostic, which keeps the
+/// recursive walk far from the end of the stack.
+pub const MAX_NESTING: usize = 256;
+
+/// An expression waiting for phase two, with the scope it is read in.
+#[derive(Debug)]
+pub enum Pending<'a> {
+    Param {
+        id: ParamId,
+        value: &'a ast::Expr,
+        scope: ScopeId,
+    },
+    Signal {
+        id: SignalId,
+        value: &'a ast::Expr,
+        scope: ScopeId,
+    },
+}
+
+/// The instance declaration being expanded, seen from inside the capsule.
+#[derive(Clone, Copy, Debug)]
+pub struct Call<'a> {
+    pub parent: ScopeId,
+    pub decl: &'a ast::Decl,
+}
+
+/// All state of one flattening run.
+#[derive(Debug)]
+pub struct Flattener<'a> {
+    pub modules: &'a Modules,
+    pub diags: Vec<Diagnostic>,
+    pub graph: BondGraph,
+    pub scopes: Vec<Scope<'a>>,
+    pub links: Vec<Link>,
+    pub ports: Vec<PortSlot>,
+    /// Per element, indexed like `graph.elements`.
+    pub element_bonds: Vec<ElementBonds>,
+    /// Per element: its declaration and the scope it was declared in.
+    pub element_decls: Vec<(&'a ast::Decl, ScopeId)>,
+    pub pending: Vec<Pending<'a>>,
+    /// The model's experiment block, if any.
+    pub experiment: Option<&'a [ast::Setting]>,
+    /// Functions in a call cycle (already reported): calls to them stay silent.
+    pub recursive_fns: HashSet<(usize, usize)>,
+    /// Capsules on the current instantiation path (module, item index).
+    active: Vec<(usize, usize)>,
+}
+
+/// The built-in kind spelled `name`, if it is one.
+pub fn builtin_kind(name: &str) -> Option<ElementKind> {
+    use ElementKind::*;
+    let kind = match name {
+        "0" => Zero,
+        "1" => One,
+        "I" => I,
+        "C" => C,
+        "R" => R,
+        "Se" => Se,
+        "Sf" => Sf,
+        "TF" => TF,
+        "GY" => GY,
+        "MSe" => MSe,
+        "MSf" => MSf,
+        "MR" => MR,
+        "MTF" => MTF,
+        "MGY" => MGY,
+        "De" => De,
+        "Df" => Df,
+        _ => return None,
+    };
+    Some(kind)
+}
+
+const BUILTIN_KINDS: &[&str] = &[
+    "0", "1", "I", "C", "R", "Se", "Sf", "TF", "GY", "MSe", "MSf", "MR", "MTF", "MGY", "De", "Df",
+];
+
+impl<'a> Flattener<'a> {
+    pub fn new(modules: &'a Modules, name: &str, span: Span) -> Flattener<'a> {
+        let graph = BondGraph {
+            name: name.to_string(),
+            params: Vec::new(),
+            elements: Vec::new(),
+            bonds: Vec::new(),
+            signals: Vec::new(),
+            outputs: Vec::new(),
+            instances: Vec::new(),
+            experiment: Default::default(),
+            span,
+        };
+        Flattener {
+            modules,
+            diags: Vec::new(),
+            graph,
+            scopes: Vec::new(),
+            links: Vec::new(),
+            ports: Vec::new(),
+            element_bonds: Vec::new(),
+            element_decls: Vec::new(),
+            pending: Vec::new(),
+            experiment: None,
+            recursive_fns: HashSet::new(),
+            active: Vec::new(),
+        }
+    }
+
+    /// Expand `component` (the model when `call` is `None`) into the graph; returns
+    /// its scope. Children are expanded before this component's bonds are joined, so
+    /// their ports' directions are known by then.
+    pub fn instantiate(
+        &mut self,
+        module: usize,
+        component: &'a ast::Component,
+        prefix: String,
+        instance: Option<InstanceId>,
+        call: Option<Call<'a>>,
+    ) -> ScopeId {
+        let scope = self.scopes.len();
+        self.scopes.push(Scope {
+            prefix,
+            module,
+            component,
+            instance,
+            names: HashMap::new(),
+            ports: Vec::new(),
+        });
+        let mut args = self.instance_args(call);
+        let mut children = Vec::new();
+        let mut chains = Vec::new();
+        for stmt in &component.body {
+            match stmt {
+                Stmt::Port { names, span, .. } => self.declare_ports(scope, names, *span),
+                Stmt::Param {
+                    doc,
+                    name,
+                    value,
+                    span,
+                } => {
+                    let id = ParamId(self.graph.params.len() as u32);
+                    self.graph.params.push(Param {
+                        name: self.scopes[scope].path(&name.name),
+                        value: Expr::Const(f64::NAN),
+                        overridable: call.is_none(),
+                        doc: doc.clone(),
+                        span: *span,
+                    });
+                    self.declare(scope, name, Entry::Param(id));
+                    if let Some(value) =
+                        self.value_source(scope, call, &mut args, name, value.as_ref(), "parameter")
+                    {
+                        self.pending.push(Pending::Param {
+                            id,
+                            value: value.0,
+                            scope: value.1,
+                        });
+                    }
+                }
+                Stmt::Input {
+                    doc,
+                    name,
+                    default,
+                    span,
+                } => {
+                    let id = self.add_signal(scope, name, SignalKind::Input, doc, *span);
+                    self.declare(scope, name, Entry::Input(id));
+                    if let Some(value) =
+                        self.value_source(scope, call, &mut args, name, default.as_ref(), "input")
+                    {
+                        self.pending.push(Pending::Signal {
+                            id,
+                            value: value.0,
+                            scope: value.1,
+                        });
+                    }
+                }
+                Stmt::Output {
+                    doc,
+                    name,
+                    value,
+                    span,
+                } => {
+                    let id = self.add_signal(scope, name, SignalKind::Output, doc, *span);
+                    self.declare(scope, name, Entry::Output(id));
+                    self.pending.push(Pending::Signal { id, value, scope });
+                    if call.is_none() {
+                        self.graph.outputs.push(id);
+                    }
+                }
+                Stmt::Experiment { settings, span } => {
+                    self.take_experiment(component, call, settings, *span)
+                }
+                Stmt::Decl(decl) => {
+                    if let Some(child) = self.declare_decl(scope, decl) {
+                        children.push(child);
+                    }
+                }
+                Stmt::Bonds(chain) => {
+                    let first_link = self.links.len();
+                    for pair in chain.ends.windows(2) {
+                        self.links.push(Link {
+                            bond: None,
+                            span: pair[0].span.to(pair[1].span),
+                        });
+                    }
+                    if let Some(name) = &chain.name {
+                        self.declare(scope, name, Entry::Bond(first_link));
+                    }
+                    chains.push((chain, first_link));
+                }
+            }
+        }
+        if call.is_some() {
+            self.report_unknown_args(&args, component);
+        }
+        for (chain, first_link) in chains {
+            self.connect_chain(scope, chain, first_link);
+        }
+        self.check_own_ports(scope);
+        for child in children {
+            self.check_child_ports(child);
+        }
+        scope
+    }
+
+    fn add_signal(
+        &mut self,
+        scope: ScopeId,
+        name: &ast::Ident,
+        kind: SignalKind,
+        doc: &Option<String>,
+        span: Span,
+    ) -> SignalId {
+        let id = SignalId(self.graph.signals.len() as u32);
+        self.graph.signals.push(Signal {
+            name: self.scopes[scope].path(&name.name),
+            kind,
+            value: Expr::Const(f64::NAN),
+            doc: doc.clone(),
+            span,
+        });
+        id
+    }
+
+    /// Enter `name` into the scope's namespace; a clash is reported at the second one.
+    pub fn declare(&mut self, scope: ScopeId, name: &'a ast::Ident, entry: Entry) {
+        let names = &mut self.scopes[scope].names;
+        if let Some((_, first)) = names.get(name.name.as_str()) {
+            let first = *first;
+            self.diags.push(
+                Diagnostic::error(
+                    codes::DUPLICATE_NAME,
+                    name.span,
+                    format!("`{}` is declared more than once", name.name),
+                )
+                .with_secondary(first, "first declared here")
+                .with_note("elements, junctions, named bonds, ports, params, inputs and outputs share one namespace"),
+            );
+            return;
+        }
+        names.insert(&name.name, (entry, name.span));
+    }
+
+    fn declare_ports(&mut self, scope: ScopeId, names: &'a [ast::Ident], span: Span) {
+        if !self.scopes[scope].component.is_capsule {
+            self.diags.push(
+                Diagnostic::error(codes::PORT_IN_MODEL, span, "a model has no power ports")
+                    .with_hint("declare it as a `capsule` to give it ports"),
+            );
+            return;
+        }
+        for name in names {
+            let id = self.ports.len();
+            self.ports.push(PortSlot {
+                path: self.scopes[scope].path(&name.name),
+                span: name.span,
+                direction: None,
+                inner: None,
+                inside_bond: None,
+                links: Vec::new(),
+                outside_bond: None,
+            });
+            self.scopes[scope].ports.push(id);
+            self.declare(scope, name, Entry::Port(id));
+        }
+    }
+
+    /// The instance's arguments by name (a repeated one is reported).
+    fn instance_args(&mut self, call: Option<Call<'a>>) -> HashMap<&'a str, &'a ast::Arg> {
+        let mut args: HashMap<&'a str, &'a ast::Arg> = HashMap::new();
+        let Some(call) = call else { return args };
+        for arg in &call.decl.args {
+            if let Some(first) = args.get(arg.name.name.as_str()) {
+                self.diags.push(
+                    Diagnostic::error(
+                        codes::DUPLICATE_ARGUMENT,
+                        arg.name.span,
+                        format!("argument `{}` is given twice", arg.name.name),
+                    )
+                    .with_secondary(first.name.span, "first given here"),
+                );
+                continue;
+            }
+            args.insert(&arg.name.name, arg);
+        }
+        args
+    }
+
+    /// Where a param's or input's value comes from: the instance argument (read in
+    /// the parent's scope) or the default (read in the capsule's own scope).
+    fn value_source(
+        &mut self,
+        scope: ScopeId,
+        call: Option<Call<'a>>,
+        args: &mut HashMap<&'a str, &'a ast::Arg>,
+        name: &ast::Ident,
+        default: Option<&'a ast::Expr>,
+        what: &str,
+    ) -> Option<(&'a ast::Expr, ScopeId)> {
+        if let Some(call) = call
+            && let Some(arg) = args.remove(name.name.as_str())
+        {
+            return Some((&arg.value, call.parent));
+        }
+        if let Some(default) = default {
+            return Some((default, scope));
+        }
+        let component = self.scopes[scope].component;
+        let diag = match call {
+            Some(call) => Diagnostic::error(
+                codes::MISSING_VALUE,
+                call.decl.name.span,
+                format!(
+                    "{what} `{}` of `{}` has no default, and `{}` does not set it",
+                    name.name, component.name.name, call.decl.name.name
+                ),
+            )
+            .with_secondary(name.span, "declared here without a default")
+            .with_hint(format!(
+                "add it to the arguments: `{} {} ({} = …)`",
+                component.name.name, call.decl.name.name, name.name
+            )),
+            None => Diagnostic::error(
+                codes::MISSING_VALUE,
+                name.span,
+                format!("{what} `{}` has no value", name.name),
+            )
+            .with_hint(format!("give it one: `{} = …`", name.name)),
+        };
+        self.diags.push(diag);
+        None
+    }
+
+    fn report_unknown_args(
+        &mut self,
+        args: &HashMap<&'a str, &'a ast::Arg>,
+        component: &ast::Component,
+    ) {
+        let mut settable: Vec<&str> = Vec::new();
+        for stmt in &component.body {
+            match stmt {
+                Stmt::Param { name, .. } | Stmt::Input { name, .. } => settable.push(&name.name),
+                _ => {}
+            }
+        }
+        let mut unknown: Vec<&&ast::Arg> = args.values().collect();
+        unknown.sort_by_key(|arg| arg.span.start);
+        for arg in unknown {
+            let mut diag = Diagnostic::error(
+                codes::UNKNOWN_ARGUMENT,
+                arg.name.span,
+                format!(
+                    "capsule `{}` has no parameter or input `{}`",
+                    component.name.name, arg.name.name
+                ),
+            );
+            diag = if settable.is_empty() {
+                diag.with_note(format!("`{}` takes no arguments", component.name.name))
+            } else {
+                diag.with_hint(
+                    match did_you_mean(&arg.name.name, settable.iter().copied()) {
+                        Some(hint) => hint,
+                        None => format!("expected {}", or_list(&settable)),
+                    },
+                )
+            };
+            self.diags.push(diag);
+        }
+    }
+
+    fn take_experiment(
+        &mut self,
+        component: &ast::Component,
+        call: Option<Call<'a>>,
+        settings: &'a [ast::Setting],
+        span: Span,
+    ) {
+        if call.is_some() || component.is_capsule {
+            self.diags.push(Diagnostic::error(
+                codes::WRONG_ITEM_KIND,
+                span,
+                "an experiment block belongs in a model, not in a capsule",
+            ));
+            return;
+        }
+        if self.experiment.is_some() {
+            self.diags.push(Diagnostic::error(
+                codes::DUPLICATE_EXPERIMENT,
+                span,
+                "a model has at most one experiment block",
+            ));
+            return;
+        }
+        self.experiment = Some(settings);
+    }
+
+    /// Declare an element or expand a capsule instance; returns the child scope.
+    fn declare_decl(&mut self, scope: ScopeId, decl: &'a ast::Decl) -> Option<ScopeId> {
+        if let Some(kind) = builtin_kind(&decl.kind.name) {
+            let id = crate::graph::ElementId(self.graph.elements.len() as u32);
+            self.graph.elements.push(Element {
+                name: self.scopes[scope].path(&decl.name.name),
+                kind,
+                laws: Vec::new(),
+                modulus: None,
+                initial: None,
+                ports: Vec::new(),
+                instance: self.scopes[scope].instance,
+                doc: decl.doc.clone(),
+                span: decl.name.span,
+            });
+            self.element_bonds.push(ElementBonds::default());
+            self.element_decls.push((decl, scope));
+            self.declare(scope, &decl.name, Entry::Element(id));
+            return None;
+        }
+        let entry = self.expand_instance(scope, decl);
+        self.declare(scope, &decl.name, entry);
+        match entry {
+            Entry::Instance(child) => Some(child),
+            _ => None,
+        }
+    }
+
+    fn expand_instance(&mut self, scope: ScopeId, decl: &'a ast::Decl) -> Entry {
+        let kind = &decl.kind;
+        let module = self.scopes[scope].module;
+        let (cmodule, index) = match self.modules.item(module, &kind.name) {
+            Some(ItemRef::Component { module, index }) => (module, index),
+            Some(ItemRef::Broken) => return Entry::Broken,
+            Some(ItemRef::Fn { .. }) => {
+                self.diags.push(Diagnostic::error(
+                    codes::WRONG_ITEM_KIND,
+                    kind.span,
+                    format!(
+                        "`{}` is a function, not an element kind or capsule",
+                        kind.name
+                    ),
+                ));
+                return Entry::Broken;
+            }
+            None => {
+                let capsules: Vec<&str> = self.modules.modules[module]
+                    .items
+                    .iter()
+                    .filter(|(_, (item, _))| matches!(item, ItemRef::Component { .. }))
+                    .map(|(name, _)| name.as_str())
+                    .collect();
+                let mut diag = Diagnostic::error(
+                    codes::UNKNOWN_KIND,
+                    kind.span,
+                    format!("unknown element kind or capsule `{}`", kind.name),
+                );
+                diag =
+                    match did_you_mean(&kind.name, BUILTIN_KINDS.iter().copied().chain(capsules)) {
+                        Some(hint) => diag.with_hint(hint),
+                        None => diag
+                            .with_note(format!("built-in kinds are {}", BUILTIN_KINDS.join(" "))),
+                    };
+                self.diags.push(diag);
+                return Entry::Broken;
+            }
+        };
+        let component = self.modules.component(cmodule, index);
+        if !component.is_capsule {
+            self.diags.push(
+                Diagnostic::error(
+                    codes::WRONG_ITEM_KIND,
+                    kind.span,
+                    format!(
+                        "`{}` is a model; only capsules can be instantiated",
+                        kind.name
+                    ),
+                )
+                .with_hint("declare it with `capsule` instead of `model`"),
+            );
+            return Entry::Broken;
+        }
+        if let Some(position) = self
+            .active
+            .iter()
+            .position(|active| *active == (cmodule, index))
+        {
+            let mut chain: Vec<&str> = self.active[position..]
+                .iter()
+                .map(|(m, i)| self.modules.component(*m, *i).name.name.as_str())
+                .collect();
+            chain.push(&component.name.name);
+            self.diags.push(Diagnostic::error(
+                codes::SELF_INSTANTIATION,
+                kind.span,
+                format!(
+                    "capsule `{}` instantiates itself: {}",
+                    component.name.name,
+                    chain.join(" -> ")
+                ),
+            ));
+            return Entry::Broken;
+        }
+        if self.active.len() >= MAX_NESTING {
+            self.diags.push(Diagnostic::error(
+                codes::NESTING_TOO_DEEP,
+                kind.span,
+                format!("capsules are nested more than {MAX_NESTING} levels deep"),
+            ));
+            return Entry::Broken;
+        }
+        if let Some(law) = decl.laws.first() {
+            self.diags.push(Diagnostic::error(
+                codes::INVALID_LAW,
+                law.span,
+                format!(
+                    "a capsule instance takes no laws; `{}` defines its own",
+                    kind.name
+                ),
+            ));
+        }
+        let path = self.scopes[scope].path(&decl.name.name);
+        let instance = InstanceId(self.graph.instances.len() as u32);
+        self.graph.instances.push(Instance {
+            path: path.clone(),
+            capsule: component.name.name.clone(),
+            parent: self.scopes[scope].instance,
+            span: decl.name.span,
+        });
+        self.active.push((cmodule, index));
+        let child = self.instantiate(
+            cmodule,
+            component,
+            format!("{path}."),
+            Some(instance),
+            Some(Call {
+                parent: scope,
+                decl,
+            }),
+        );
+        self.active.pop();
+        Entry::Instance(child)
+    }
+
+    /// Every port of a capsule has exactly one inside bond.
+    fn check_own_ports(&mut self, scope: ScopeId) {
+        for &port in &self.scopes[scope].ports {
+            let slot = &self.ports[port];
+            if slot.inside_bond.is_none() {
+                let name = slot
+                    .path
+                    .rsplit('.')
+                    .next()
+                    .unwrap_or(&slot.path)
+                    .to_string();
+                self.diags.push(
+                    Diagnostic::error(codes::PORT_INSIDE_BONDS, slot.span, format!("port `{name}` has no inside bond"))
+                        .with_hint(format!("bond it to an element: `{name} -> x` (power enters) or `x -> {name}` (power leaves)")),
+                );
+            }
+        }
+    }
+
+    /// Every port of a child instance is bonded from outside.
+    fn check_child_ports(&mut self, child: ScopeId) {
+        let Some(call_span) = self.scopes[child]
+            .instance
+            .map(|i| self.graph.instances[i.index()].span)
+        else {
+            return;
+        };
+        for &port in &self.scopes[child].ports {
+            let slot = &self.ports[port];
+            if slot.outside_bond.is_none() && slot.direction.is_some() {
+                let spelling = match slot.direction {
+                    Some(super::scope::Direction::Enter) => format!("x -> {}", slot.path),
+                    _ => format!("{} -> x", slot.path),
+                };
+                self.diags.push(
+                    Diagnostic::error(
+                        codes::PORT_OUTSIDE_BONDS,
+                        call_span,
+                        format!("port `{}` is not bonded", slot.path),
+                    )
+                    .with_hint(format!("bond it: `{spelling}`")),
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,166 @@
+//! The front end: parse the main file and its imports, pick the model, flatten it
+//! into a [`BondGraph`](crate::graph::BondGraph) and run the structural checks.
+//!
+//! Flattening runs in two phases so that any expression may read any name of its
+//! scope regardless of declaration order: `flatten` walks the model and every
+//! capsule instance, declaring names and joining bonds; then `exprs` lowers every
+//! queued expression (params, signals, element laws), params are put in dependency
+//! order, and the experiment block is read. Every independent error is reported; the
+//! graph is returned only when there is none.
+
+mod bonds;
+mod checks;
+pub mod codes;
+mod docs;
+mod elements;
+mod experiment;
+mod exprs;
+mod flatten;
+mod functions;
+mod imports;
+mod names;
+mod params;
+mod print;
+mod scope;
+mod signals;
+mod units;
+
+#[cfg(test)]
+mod tests;
+
+use bgc_parser::ast::Item;
+use bgc_parser::{Diagnostic, FileId, Span, has_errors};
+
+pub use docs::{ItemDoc, ItemKind, ParamDoc, PortDoc, SignalDoc, library_items};
+pub use print::print_graph;
+pub use units::si_factor;
+
+use crate::graph::BondGraph;
+use crate::world::World;
+use exprs::{Ctx, Limit};
+use flatten::{Flattener, Pending};
+use imports::{ItemRef, Modules};
+
+/// Parse, resolve and flatten the model `model` of file `main` (or its only model).
+/// Returns the graph when there are no errors, and every diagnostic (warnings too).
+pub fn lower(
+    world: &mut dyn World,
+    main: FileId,
+    model: Option<&str>,
+) -> (Option<BondGraph>, Vec<Diagnostic>) {
+    let mut diags = Vec::new();
+    let modules = imports::load(world, main, &mut diags);
+    let Some((module, index)) = pick_model(&modules, main, world, model, &mut diags) else {
+        return (None, diags);
+    };
+    let recursive = functions::recursive_functions(&modules, &mut diags);
+    let component = modules.component(module, index);
+    let mut flattener = Flattener::new(&modules, &component.name.name, component.span);
+    flattener.recursive_fns = recursive;
+    let scope = flattener.instantiate(module, component, String::new(), None, None);
+    flattener.check_structure();
+    lower_pending(&mut flattener);
+    flattener.lower_elements();
+    params::order_params(&mut flattener.graph, &mut flattener.diags);
+    flattener.lower_experiment(scope);
+    flattener.check_orientation();
+    diags.append(&mut flattener.diags);
+    let graph = (!has_errors(&diags)).then_some(flattener.graph);
+    (graph, diags)
+}
+
+fn lower_pending(flattener: &mut Flattener<'_>) {
+    let pending = std::mem::take(&mut flattener.pending);
+    for item in pending {
+        match item {
+            Pending::Param { id, value, scope } => {
+                let what = format!(
+                    "the parameter `{}`",
+                    flattener.graph.params[id.index()].name
+                );
+                let mut ctx = Ctx::new(
+                    scope,
+                    None,
+                    Limit::Constant {
+                        code: codes::PARAM_NOT_CONSTANT,
+                        what,
+                    },
+                );
+                flattener.graph.params[id.index()].value = flattener.lower_expr(value, &mut ctx);
+            }
+            Pending::Signal { id, value, scope } => {
+                let mut ctx = Ctx::new(scope, None, Limit::Any);
+                flattener.graph.signals[id.index()].value = flattener.lower_expr(value, &mut ctx);
+            }
+        }
+    }
+}
+
+/// The model to flatten: the named one, or the file's only model.
+fn pick_model(
+    modules: &Modules,
+    main: FileId,
+    world: &dyn World,
+    wanted: Option<&str>,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<(usize, usize)> {
+    let file = modules.modules[0].ast.as_ref()?;
+    let models: Vec<(usize, &str)> = file
+        .items
+        .iter()
+        .enumerate()
+        .filter_map(|(i, item)| match item {
+            Item::Component(c) if !c.is_capsule => Some((i, c.name.name.as_str())),
+            _ => None,
+        })
+        .collect();
+    let names: Vec<&str> = models.iter().map(|(_, n)| *n).collect();
+    let listing = if names.is_empty() {
+        "it defines no model".to_string()
+    } else {
+        format!("its models: {}", names.join(", "))
+    };
+    let file_name = &world.source(main).name;
+    let span = Span::new(main, 0, 0);
+    match wanted {
+        Some(name) => {
+            if let Some((index, _)) = models.iter().find(|(_, n)| *n == name) {
+                return Some((0, *index));
+            }
+            let what = match modules.item(0, name) {
+                Some(ItemRef::Component { .. }) => {
+                    format!("`{name}` in `{file_name}` is a capsule, not a model")
+                }
+                _ => format!("`{file_name}` has no model `{name}`"),
+            };
+            diags.push(Diagnostic::error(codes::MODEL_SELECTION, span, what).with_note(listing));
+            None
+        }
+        None => match models.as_slice() {
+            [(index, _)] => Some((0, *index)),
+            [] => {
+                diags.push(
+                    Diagnostic::error(
+                        codes::MODEL_SELECTION,
+                        span,
+                        format!("`{file_name}` has no model to flatten"),
+                    )
+                    .with_hint("add `model Name { … }`, or check a library with `bgc doc`"),
+                );
+                None
+            }
+            _ => {
+                diags.push(
+                    Diagnostic::error(
+                        codes::MODEL_SELECTION,
+                        span,
+                        format!("`{file_name}` has several models"),
+                    )
+                    .with_note(listing)
+                    .with_hint("pick one with `--model NAME`"),
+                );
+                None
+            }
+        },
+    }
+}

@@ -1,0 +1,121 @@
+//! The namespace model: one `Scope` per model or capsule instance, mapping every local
+//! name (element, junction, named bond, port, param, input, output, instance) to what
+//! it denotes in the flat graph under construction.
+
+use std::collections::HashMap;
+
+use bgc_parser::Span;
+use bgc_parser::ast;
+
+use crate::graph::{BondId, ElementId, End, InstanceId, ParamId, SignalId};
+
+/// Index into `Flattener::scopes`.
+pub type ScopeId = usize;
+/// Index into `Flattener::links`.
+pub type LinkId = usize;
+/// Index into `Flattener::ports`.
+pub type PortId = usize;
+
+/// What a local name denotes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Entry {
+    Param(ParamId),
+    Input(SignalId),
+    Output(SignalId),
+    Element(ElementId),
+    /// A named bond (`b7: a -> b`).
+    Bond(LinkId),
+    /// A power port of this capsule.
+    Port(PortId),
+    Instance(ScopeId),
+    /// A declaration that failed (unknown kind, recursive capsule): already reported,
+    /// so every use of it stays silent.
+    Broken,
+}
+
+impl Entry {
+    /// "a parameter", "an element", … for messages.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Entry::Param(_) => "a parameter",
+            Entry::Input(_) => "an input",
+            Entry::Output(_) => "an output",
+            Entry::Element(_) => "an element",
+            Entry::Bond(_) => "a named bond",
+            Entry::Port(_) => "a port",
+            Entry::Instance(_) => "a capsule instance",
+            Entry::Broken => "a broken declaration",
+        }
+    }
+}
+
+/// One model or capsule instance being flattened.
+#[derive(Debug)]
+pub struct Scope<'a> {
+    /// `""` for the model, `"front."` for an instance.
+    pub prefix: String,
+    /// The module whose items (capsules, fns) this scope's code sees.
+    pub module: usize,
+    pub component: &'a ast::Component,
+    pub instance: Option<InstanceId>,
+    pub names: HashMap<&'a str, (Entry, Span)>,
+    /// Ports in declaration order.
+    pub ports: Vec<PortId>,
+}
+
+impl Scope<'_> {
+    pub fn get(&self, name: &str) -> Option<Entry> {
+        self.names.get(name).map(|(entry, _)| *entry)
+    }
+
+    pub fn path(&self, name: &str) -> String {
+        format!("{}{name}", self.prefix)
+    }
+
+    /// Every local name, for "did you mean" hints.
+    pub fn name_list(&self) -> impl Iterator<Item = &str> {
+        self.names.keys().copied()
+    }
+}
+
+/// A bond as written (`a -> b`, one segment of a chain), and the flat bond it became.
+#[derive(Debug)]
+pub struct Link {
+    pub bond: Option<BondId>,
+    pub span: Span,
+}
+
+/// Which way power crosses a capsule port, from its inside bond.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    /// `p -> x` inside: power enters the capsule.
+    Enter,
+    /// `x -> p` inside: power leaves the capsule.
+    Leave,
+}
+
+/// A capsule port of one instance, joined to the outside by the parent.
+#[derive(Debug)]
+pub struct PortSlot {
+    /// Hierarchical, for messages: `front.top`.
+    pub path: String,
+    /// The port's name as declared.
+    pub span: Span,
+    pub direction: Option<Direction>,
+    /// The element end the inside bond reaches (through nested ports, if any).
+    /// `None` after an error inside.
+    pub inner: Option<End>,
+    /// The first inside bond, once seen.
+    pub inside_bond: Option<Span>,
+    /// Links (inside, and nested) that become the merged flat bond.
+    pub links: Vec<LinkId>,
+    /// The first outside bond, once seen.
+    pub outside_bond: Option<Span>,
+}
+
+/// The bonds at one element while the graph is built, by port number (0 for
+/// one-ports and junctions, 1 and 2 for two-ports).
+#[derive(Debug, Default)]
+pub struct ElementBonds {
+    pub by_port: [Vec<BondId>; 3],
+}

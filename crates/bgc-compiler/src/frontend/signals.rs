@@ -1,0 +1,292 @@
+//! Names and dotted signal paths in expressions: `k`, `t`, `pi`, own `e f p q` inside
+//! a law, `x.e`/`x.f`/`x.p`/`x.q`, `j.e` of a 0-junction, `b7.f` of a named bond,
+//! `inst.out`, and probes into instances (`front.spring.q`).
+
+use bgc_parser::ast;
+use bgc_parser::{Diagnostic, Span};
+
+use super::codes;
+use super::exprs::{Ctx, POISON, Read};
+use super::flatten::Flattener;
+use super::names::{did_you_mean, or_list};
+use super::scope::{Entry, ScopeId};
+use crate::graph::{BondId, ElementId, ElementKind, Expr, Var};
+
+fn parse_var(name: &str) -> Option<Var> {
+    match name {
+        "e" => Some(Var::E),
+        "f" => Some(Var::F),
+        "p" => Some(Var::P),
+        "q" => Some(Var::Q),
+        _ => None,
+    }
+}
+
+/// The variables `x.…` offers for an element of `kind`.
+pub fn readable_vars(kind: ElementKind) -> &'static [&'static str] {
+    use ElementKind::*;
+    match kind {
+        Zero => &["e"],
+        One => &["f"],
+        I | De => &["e", "f", "p"],
+        C | Df => &["e", "f", "q"],
+        TF | GY | MTF | MGY => &[],
+        R | Se | Sf | MSe | MSf | MR => &["e", "f"],
+    }
+}
+
+impl<'a> Flattener<'a> {
+    pub fn lower_path(&mut self, segments: &'a [ast::Ident], span: Span, ctx: &mut Ctx) -> Expr {
+        let first = &segments[0];
+        if segments.len() == 1 {
+            if let Some(own) = ctx.own
+                && let Some(var) = parse_var(&first.name)
+            {
+                return self.element_var(own, var, span, ctx, true);
+            }
+            if let Some(entry) = self.scopes[ctx.scope].get(&first.name) {
+                return self.lower_local(entry, &first.name, span, ctx);
+            }
+            match first.name.as_str() {
+                "t" => {
+                    self.check_read(ctx, span, Read::Time, "time `t`");
+                    return Expr::Time;
+                }
+                "pi" => return Expr::Const(std::f64::consts::PI),
+                _ => {}
+            }
+            let scope = &self.scopes[ctx.scope];
+            let candidates = scope.name_list().chain(["t", "pi"]);
+            let mut diag = Diagnostic::error(
+                codes::UNKNOWN_NAME,
+                span,
+                format!("unknown name `{}`", first.name),
+            );
+            if let Some(hint) = did_you_mean(&first.name, candidates) {
+                diag = diag.with_hint(hint);
+            }
+            self.diags.push(diag);
+            return POISON;
+        }
+        self.lower_dotted(segments, span, ctx)
+    }
+
+    /// Walk instance names down to the entity the last segment (or the one before
+    /// it, for a variable) names.
+    fn lower_dotted(&mut self, segments: &'a [ast::Ident], span: Span, ctx: &mut Ctx) -> Expr {
+        let mut scope: ScopeId = ctx.scope;
+        let shown = segments
+            .iter()
+            .map(|s| s.name.as_str())
+            .collect::<Vec<_>>()
+            .join(".");
+        for (i, segment) in segments.iter().enumerate() {
+            let is_last = i + 1 == segments.len();
+            let Some(entry) = self.scopes[scope].get(&segment.name) else {
+                let where_ = if i == 0 {
+                    String::new()
+                } else {
+                    format!(" in `{}`", self.scopes[scope].component.name.name)
+                };
+                let mut diag = Diagnostic::error(
+                    codes::UNKNOWN_NAME,
+                    segment.span,
+                    format!("unknown name `{}`{where_}", segment.name),
+                );
+                if let Some(hint) = did_you_mean(&segment.name, self.scopes[scope].name_list()) {
+                    diag = diag.with_hint(hint);
+                }
+                self.diags.push(diag);
+                return POISON;
+            };
+            if is_last {
+                // A param, input or output of an instance: `front.k`, `front.travel`.
+                return self.lower_local(entry, &shown, span, ctx);
+            }
+            let rest = &segments[i + 1..];
+            match entry {
+                Entry::Instance(child) => scope = child,
+                Entry::Broken => return POISON,
+                Entry::Element(_) | Entry::Bond(_) | Entry::Port(_) if rest.len() == 1 => {
+                    let var_name = &rest[0].name;
+                    let Some(var) = parse_var(var_name) else {
+                        return self.bad_var(entry, &shown, var_name, span);
+                    };
+                    return match entry {
+                        Entry::Element(id) => {
+                            let own = ctx.own == Some(id);
+                            self.element_var(id, var, span, ctx, own)
+                        }
+                        _ => self.bond_var(entry, var, &shown, span, ctx),
+                    };
+                }
+                other => {
+                    self.diags.push(Diagnostic::error(
+                        codes::INVALID_SIGNAL,
+                        span,
+                        format!(
+                            "`{}` is {}; `{shown}` names nothing in it",
+                            segment.name,
+                            other.describe()
+                        ),
+                    ));
+                    return POISON;
+                }
+            }
+        }
+        unreachable!("the loop returns at the last segment")
+    }
+
+    fn bad_var(&mut self, entry: Entry, shown: &str, var_name: &str, span: Span) -> Expr {
+        let options: Vec<&str> = match entry {
+            Entry::Element(id) => readable_vars(self.graph.elements[id.index()].kind).to_vec(),
+            _ => vec!["e", "f"],
+        };
+        let mut diag = Diagnostic::error(
+            codes::INVALID_SIGNAL,
+            span,
+            format!("`{shown}`: no variable `{var_name}`"),
+        );
+        if !options.is_empty() {
+            diag = diag.with_hint(format!("expected {}", or_list(&options)));
+        }
+        self.diags.push(diag);
+        POISON
+    }
+
+    /// `e`/`f` of a named bond or a port's merged bond.
+    fn bond_var(&mut self, entry: Entry, var: Var, shown: &str, span: Span, ctx: &mut Ctx) -> Expr {
+        let bond = match entry {
+            Entry::Bond(link) => self.links[link].bond,
+            Entry::Port(port) => self.ports[port]
+                .links
+                .first()
+                .and_then(|l| self.links[*l].bond),
+            _ => None,
+        };
+        let expr = match (var, bond) {
+            (Var::E, Some(b)) => Expr::Effort(b),
+            (Var::F, Some(b)) => Expr::Flow(b),
+            (Var::E | Var::F, None) => POISON,
+            (Var::P | Var::Q, _) => {
+                self.diags.push(
+                    Diagnostic::error(
+                        codes::INVALID_SIGNAL,
+                        span,
+                        format!("`{shown}`: a bond has no state"),
+                    )
+                    .with_hint("read the `.p` or `.q` of the storage element instead"),
+                );
+                return POISON;
+            }
+        };
+        self.check_read(ctx, span, Read::OtherVar, &format!("`{shown}`"));
+        expr
+    }
+
+    /// `x.e`, `x.f`, `x.p`, `x.q` of an element (`own`: a bare name inside its law).
+    fn element_var(
+        &mut self,
+        id: ElementId,
+        var: Var,
+        span: Span,
+        ctx: &mut Ctx,
+        own: bool,
+    ) -> Expr {
+        let element = &self.graph.elements[id.index()];
+        let kind = element.kind;
+        let name = element.name.clone();
+        let shown = if own {
+            var_str(var).to_string()
+        } else {
+            format!("{}.{}", short(&name), var_str(var))
+        };
+        let first_bond: Option<BondId> = self.element_bonds[id.index()].by_port[0].first().copied();
+        use ElementKind::*;
+        let expr = match (kind, var) {
+            (TF | GY | MTF | MGY, Var::E | Var::F) => {
+                return self.invalid(
+                    span,
+                    format!(
+                        "{} `{name}` has two bonds, so `{shown}` is ambiguous",
+                        kind.as_str()
+                    ),
+                    "name the bond (`b: x -> y;`) and read `b.e` or `b.f`",
+                );
+            }
+            (Zero, Var::F) => {
+                return self.invalid(
+                    span,
+                    format!("the bonds of 0-junction `{name}` carry different flows"),
+                    "name one of its bonds (`b: j -> x;`) and read `b.f`",
+                );
+            }
+            (One, Var::E) => {
+                return self.invalid(
+                    span,
+                    format!("the bonds of 1-junction `{name}` carry different efforts"),
+                    "name one of its bonds (`b: j -> x;`) and read `b.e`",
+                );
+            }
+            (_, Var::E) => first_bond.map_or(POISON, Expr::Effort),
+            (_, Var::F) => first_bond.map_or(POISON, Expr::Flow),
+            (I | De, Var::P) | (C | Df, Var::Q) => Expr::State(id),
+            (I, Var::Q) => {
+                return self.invalid(
+                    span,
+                    format!("I `{name}` stores momentum `p`, not `q`"),
+                    "its flow is `.f` (for a mass, the velocity); its state is `.p`",
+                );
+            }
+            (C, Var::P) => {
+                return self.invalid(
+                    span,
+                    format!("C `{name}` stores displacement `q`, not `p`"),
+                    "its effort is `.e` (for a spring, the force); its state is `.q`",
+                );
+            }
+            (_, Var::P | Var::Q) => {
+                let state = if kind == De {
+                    " (its state is `.p`)"
+                } else if kind == Df {
+                    " (its state is `.q`)"
+                } else {
+                    ""
+                };
+                return self.invalid(
+                    span,
+                    format!(
+                        "{} `{name}` has no state `{}`{state}",
+                        kind.as_str(),
+                        var_str(var)
+                    ),
+                    "only I, C, De and Df have states",
+                );
+            }
+        };
+        // Junction variables are read through their bonds: the bond id differs from
+        // `own`'s, so a junction read is always another element's variable.
+        let read = if own { Read::OwnVar } else { Read::OtherVar };
+        self.check_read(ctx, span, read, &format!("`{shown}`"));
+        expr
+    }
+
+    fn invalid(&mut self, span: Span, message: String, hint: &str) -> Expr {
+        self.diags
+            .push(Diagnostic::error(codes::INVALID_SIGNAL, span, message).with_hint(hint));
+        POISON
+    }
+}
+
+fn var_str(var: Var) -> &'static str {
+    match var {
+        Var::E => "e",
+        Var::F => "f",
+        Var::P => "p",
+        Var::Q => "q",
+    }
+}
+
+fn short(path: &str) -> &str {
+    path.rsplit('.').next().unwrap_or(path)
+}
