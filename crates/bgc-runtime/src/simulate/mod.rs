@@ -34,6 +34,9 @@ pub fn simulate<S: System + ?Sized>(sys: &mut S, opts: &Options, progress: &mut 
     trace
 }
 
+/// Smallest first step after a (re)start, relative to max(1, |t|).
+const RESTART_STEP_FLOOR: f64 = 1e-10;
+
 struct Run<'o, 's, S: System + ?Sized> {
     opts: &'o Options,
     started: Instant,
@@ -105,7 +108,9 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         stats.jacobian_evals = self.model.jacobian_evals;
         stats.lu_decompositions = self.retired_lu + self.stepper.lu_decompositions();
         stats.events = self.events;
-        stats.sliding_time = self.sliding_time;
+        // An episode still open when the run ends counts up to where it ended.
+        let open_episode = if self.model.sliding.is_some() { self.t - self.slide_started } else { 0.0 };
+        stats.sliding_time = self.sliding_time + open_episode;
     }
 
     fn run(&mut self, trace: &mut Trace, progress: &mut dyn FnMut(f64)) -> Result<(), SimError> {
@@ -226,7 +231,10 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             _ if n == 0 => remaining,
             _ => {
                 let order = self.stepper.order();
-                step_control::initial_step(&mut self.model, t, &self.x, &self.f, order, &self.tol, remaining)
+                let guess = step_control::initial_step(&mut self.model, t, &self.x, &self.f, order, &self.tol, remaining);
+                // A state near zero with a tiny atol makes `hinit` guess steps near the
+                // underflow limit; start no smaller than 100 event-location widths.
+                guess.max(RESTART_STEP_FLOOR * t.abs().max(1.0)).min(remaining)
             }
         };
         Ok(())
