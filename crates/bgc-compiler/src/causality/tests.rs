@@ -275,3 +275,60 @@ fn open_junction_bonds_are_chosen_in_bond_order() {
     assert_eq!(givers(&t, &outcome), ["a", "b"]);
     assert_eq!(outcome.report.arbitrary, [first]);
 }
+
+/// Se → 1₀{I₀, R₀} → 0₀{C₀} → 1₁{I₁, R₁} → 0₁{C₁} → … with `cells` cells.
+fn ladder(cells: usize) -> TestGraph {
+    let mut t = TestGraph::new("ladder");
+    let mut previous = t.add(Se, "src");
+    for cell in 0..cells {
+        let (one, zero) = (
+            t.add(One, &format!("v{cell}")),
+            t.add(Zero, &format!("x{cell}")),
+        );
+        let (i, r, c) = (
+            t.add(I, &format!("m{cell}")),
+            t.add(R, &format!("d{cell}")),
+            t.add(C, &format!("k{cell}")),
+        );
+        t.bond(previous, one);
+        t.bond(one, i);
+        t.bond(one, r);
+        t.bond(one, zero);
+        t.bond(zero, c);
+        previous = zero;
+    }
+    t
+}
+
+// In the ladder each I takes its 1-junction's effort (fixing the flow) and each C
+// gives its 0-junction the effort, so every storage element is integral and every R
+// is forced: nothing derivative, nothing arbitrary, whatever the length. Sizes 10³
+// and 10⁴ check that the worklist scales (a quadratic rescan would crawl at 10⁴);
+// `BGC_LADDER_CELLS` runs one more size and prints the time (for measurements only).
+#[test]
+fn long_ladders_are_all_integral() {
+    let extra = std::env::var("BGC_LADDER_CELLS")
+        .ok()
+        .and_then(|n| n.parse().ok());
+    for cells in [1_000, 10_000].into_iter().chain(extra) {
+        let t = ladder(cells);
+        let started = std::time::Instant::now();
+        let outcome = assign_with_report(&t.graph);
+        if extra == Some(cells) {
+            eprintln!(
+                "SCAP on {cells} cells ({} bonds): {:?}",
+                t.graph.bonds.len(),
+                started.elapsed()
+            );
+        }
+        let assignment = outcome.assignment.as_ref().expect("no conflict");
+        assert!(outcome.report.derivative.is_empty());
+        assert!(outcome.report.arbitrary.is_empty());
+        let inertia = t.id(&format!("m{}", cells - 1));
+        let bond = t.graph.elements[inertia.index()].ports[0];
+        assert!(
+            !assignment.imposes_effort(&t.graph, inertia, bond),
+            "the last I receives effort"
+        );
+    }
+}
