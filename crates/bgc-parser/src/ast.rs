@@ -59,13 +59,32 @@ pub struct Component {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Stmt {
     /// `port a, b;`
-    Port { doc: Option<String>, names: Vec<Ident>, span: Span },
+    Port {
+        doc: Option<String>,
+        names: Vec<Ident>,
+        span: Span,
+    },
     /// `param k = 20 [kN/m];` (`value` is `None` for `param k;`, which an instance must set)
-    Param { doc: Option<String>, name: Ident, value: Option<Expr>, span: Span },
+    Param {
+        doc: Option<String>,
+        name: Ident,
+        value: Option<Expr>,
+        span: Span,
+    },
     /// `input u = 1;` (default optional)
-    Input { doc: Option<String>, name: Ident, default: Option<Expr>, span: Span },
+    Input {
+        doc: Option<String>,
+        name: Ident,
+        default: Option<Expr>,
+        span: Span,
+    },
     /// `output travel = spring.q;`
-    Output { doc: Option<String>, name: Ident, value: Expr, span: Span },
+    Output {
+        doc: Option<String>,
+        name: Ident,
+        value: Expr,
+        span: Span,
+    },
     /// `experiment { stop = 15 [s]; solver = "bdf"; }`
     Experiment { settings: Vec<Setting>, span: Span },
     /// `KIND name (args) { laws }`
@@ -140,14 +159,31 @@ pub struct Expr {
 #[derive(Clone, Debug, PartialEq)]
 pub enum ExprKind {
     /// `16 [kN/m]`; `unit` is `None` for a plain number.
-    Number { value: f64, unit: Option<Unit> },
+    Number {
+        value: f64,
+        unit: Option<Unit>,
+    },
     /// A name or dotted path: `t`, `pi`, `ms`, `body.f`, `front.spring.q`.
     Path(Vec<Ident>),
-    Unary { op: UnOp, operand: Box<Expr> },
-    Binary { op: BinOp, lhs: Box<Expr>, rhs: Box<Expr> },
+    Unary {
+        op: UnOp,
+        operand: Box<Expr>,
+    },
+    Binary {
+        op: BinOp,
+        lhs: Box<Expr>,
+        rhs: Box<Expr>,
+    },
     /// `sin(x)`, `noevent(a > b)`, `bump(t, h, l, v, t0)`.
-    Call { func: Ident, args: Vec<Expr> },
-    If { cond: Box<Expr>, then: Box<Expr>, otherwise: Box<Expr> },
+    Call {
+        func: Ident,
+        args: Vec<Expr>,
+    },
+    If {
+        cond: Box<Expr>,
+        then: Box<Expr>,
+        otherwise: Box<Expr>,
+    },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -1,10 +1,51 @@
 //! The `.bg` language front end: text in, a spanned [`ast::File`] or a [`Diagnostic`] out.
 //!
-//! pest's `Rule` and `Pairs` never leave this crate; only `lower.rs` reads them.
+//! [`parse`] runs three steps: a lexical pre-scan (`scan.rs`: comments, unterminated
+//! comments and strings, nesting depth), the pest grammar (`grammar.pest`, stopping at
+//! the first syntax error), and the lowering of pest's tree to the [`ast`]
+//! (`lower.rs`). pest's `Rule` and `Pairs` never leave this crate; only `grammar.rs`
+//! and `lower.rs` see them. Diagnostic codes are listed in [`codes`].
+
+// `parse` returns a `Diagnostic` by value, as the shared API fixes; the lowering keeps
+// that type internally rather than boxing and unboxing at the boundary.
+#![allow(clippy::result_large_err)]
 
 pub mod ast;
+pub mod codes;
 pub mod diag;
 pub mod span;
 
+mod docs;
+mod grammar;
+mod lower;
+mod printer;
+mod scan;
+
+#[cfg(test)]
+mod tests;
+
 pub use diag::{Diagnostic, Label, Severity, has_errors};
+pub use printer::print_ast;
 pub use span::{FileId, Source, Span};
+
+/// Parses one source file. An empty file is a valid, empty [`ast::File`].
+///
+/// Never panics, hangs or overflows the stack on any input: a problem is a
+/// [`Diagnostic`] with a `P…` code (see [`codes`]) pointing into `source`.
+pub fn parse(source: &Source) -> Result<ast::File, Diagnostic> {
+    let text = source.text.as_str();
+    if u32::try_from(text.len()).is_err() {
+        return Err(Diagnostic::error(
+            codes::FILE_TOO_LARGE,
+            Span::new(source.id, 0, 0),
+            format!("`{}` is too large to parse (over 4 GiB)", source.name),
+        ));
+    }
+    let comments = scan::scan(text, source.id)?;
+    let tree = grammar::parse_file(text, source.id)?;
+    let ctx = lower::Ctx {
+        file: source.id,
+        docs: docs::Docs::new(text, comments),
+    };
+    lower::lower_file(tree, &ctx)
+}

@@ -1,0 +1,151 @@
+//! Lowering pest's parse tree into the owned, spanned [`ast`](crate::ast): items here,
+//! statements in `lower/stmt.rs`, expressions and units in `lower/expr.rs`.
+//!
+//! This is the only module (with `grammar.rs`) that sees `Rule` and `Pair`. The grammar
+//! already guarantees the shape of every pair, so a shape mismatch here is a bug in
+//! this crate and panics; a user's mistake that the grammar accepts (a number out of
+//! range, an over-long operator chain) becomes a diagnostic.
+
+mod expr;
+mod stmt;
+
+use pest::iterators::Pair;
+
+use crate::ast::{Component, File, FnDef, Ident, Item, Use};
+use crate::diag::Diagnostic;
+use crate::docs::Docs;
+use crate::grammar::Rule;
+use crate::span::{FileId, Span};
+
+/// What every lowering function needs: where the text came from, and its doc comments.
+#[derive(Debug)]
+pub(crate) struct Ctx<'a> {
+    pub file: FileId,
+    pub docs: Docs<'a>,
+}
+
+impl Ctx<'_> {
+    fn span(&self, pair: &Pair<'_, Rule>) -> Span {
+        let span = pair.as_span();
+        Span::new(self.file, span.start(), span.end())
+    }
+
+    fn ident(&self, pair: &Pair<'_, Rule>) -> Ident {
+        Ident {
+            name: pair.as_str().to_string(),
+            span: self.span(pair),
+        }
+    }
+
+    /// The `///` comment just before `pair`, if any.
+    fn doc(&self, pair: &Pair<'_, Rule>) -> Option<String> {
+        self.docs.before(pair.as_span().start())
+    }
+}
+
+/// Lowers the pair of the `file` rule.
+pub(crate) fn lower_file(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Result<File, Diagnostic> {
+    let span = ctx.span(&pair);
+    let mut items = Vec::new();
+    for item in pair.into_inner() {
+        match item.as_rule() {
+            Rule::use_item => items.push(Item::Use(lower_use(item, ctx))),
+            Rule::fn_item => items.push(Item::Fn(lower_fn(item, ctx)?)),
+            Rule::component => items.push(Item::Component(lower_component(item, ctx)?)),
+            Rule::EOI => {}
+            rule => unreachable!("grammar yields {rule:?} as an item"),
+        }
+    }
+    Ok(File { items, span })
+}
+
+/// The children of `pair` that carry meaning: punctuation and keywords are dropped.
+fn children<'i>(pair: Pair<'i, Rule>) -> impl Iterator<Item = Pair<'i, Rule>> {
+    pair.into_inner().filter(|p| !is_token(p.as_rule()))
+}
+
+fn is_token(rule: Rule) -> bool {
+    matches!(
+        rule,
+        Rule::semi
+            | Rule::comma
+            | Rule::colon
+            | Rule::dcolon
+            | Rule::assign
+            | Rule::arrow
+            | Rule::lparen
+            | Rule::rparen
+            | Rule::lbrace
+            | Rule::rbrace
+            | Rule::lbracket
+            | Rule::rbracket
+            | Rule::kw_use
+            | Rule::kw_fn
+            | Rule::kw_model
+            | Rule::kw_capsule
+            | Rule::kw_port
+            | Rule::kw_param
+            | Rule::kw_input
+            | Rule::kw_output
+            | Rule::kw_experiment
+            | Rule::kw_if
+            | Rule::kw_then
+            | Rule::kw_else
+    )
+}
+
+fn lower_use(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Use {
+    let span = ctx.span(&pair);
+    let mut parts = children(pair);
+    let module_pair = parts.next().expect("grammar: `use` has a module path");
+    let module = children(module_pair).map(|p| ctx.ident(&p)).collect();
+    let names_pair = parts.next().expect("grammar: `use` names an item");
+    let names = match names_pair.as_rule() {
+        Rule::use_list => children(names_pair).map(|p| ctx.ident(&p)).collect(),
+        _ => vec![ctx.ident(&names_pair)],
+    };
+    Use {
+        module,
+        names,
+        span,
+    }
+}
+
+fn lower_fn(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Result<FnDef, Diagnostic> {
+    let span = ctx.span(&pair);
+    let doc = ctx.doc(&pair);
+    let mut parts = children(pair);
+    let name = ctx.ident(&parts.next().expect("grammar: `fn` has a name"));
+    let params_pair = parts.next().expect("grammar: `fn` has parameters");
+    let params = children(params_pair).map(|p| ctx.ident(&p)).collect();
+    let body = expr::lower_expr(parts.next().expect("grammar: `fn` has a body"), ctx)?;
+    Ok(FnDef {
+        doc,
+        name,
+        params,
+        body,
+        span,
+    })
+}
+
+fn lower_component(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Result<Component, Diagnostic> {
+    let span = ctx.span(&pair);
+    let doc = ctx.doc(&pair);
+    let mut inner = pair.into_inner();
+    let keyword = inner
+        .next()
+        .expect("grammar: a component starts with its keyword");
+    let is_capsule = keyword.as_rule() == Rule::kw_capsule;
+    let mut parts = inner.filter(|p| !is_token(p.as_rule()));
+    let name = ctx.ident(&parts.next().expect("grammar: a component has a name"));
+    let body = parts
+        .map(|p| stmt::lower_stmt(p, ctx))
+        .collect::<Result<_, _>>()?;
+    Ok(Component {
+        doc,
+        is_capsule,
+        name,
+        body,
+        span,
+    })
+}
