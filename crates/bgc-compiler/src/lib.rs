@@ -9,9 +9,12 @@
 pub mod causality;
 pub mod frontend;
 pub mod dot;
+pub mod emit;
+pub mod equations;
 pub mod graph;
 pub mod interp;
 pub mod ode;
+pub mod ode_eval;
 pub mod stdlib;
 mod memory_world;
 mod world;

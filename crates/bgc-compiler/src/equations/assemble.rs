@@ -1,0 +1,253 @@
+//! The result: the causal blocks rebuilt into the final DAG, with each unknown either
+//! an algebraic variable (used more than once, or named, and not trivial) or inlined
+//! where it is read.
+
+use bgc_parser::Diagnostic;
+
+use super::codes;
+use super::constants::lower_constant;
+use super::context::{Ctx, Def, StateRef};
+use super::dag::{Dag, FastMap, children};
+use super::events;
+use super::jacobian::jacobian;
+use super::loops::Block;
+use super::rebuild::rebuild;
+use super::sort::read_vars;
+use crate::graph::ElementKind;
+use crate::ode::{self, Node, NodeId};
+
+/// Build the `ode::System` from the ordered blocks.
+pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
+    let graph = ctx.graph;
+    let mut out = Dag::new();
+    let mut diags = Vec::new();
+    let params = graph
+        .params
+        .iter()
+        .map(|p| ode::Param {
+            name: p.name.clone(),
+            value: lower_constant(&mut out, &p.value, &format!("param `{}`", p.name), p.span, &mut diags),
+            overridable: p.overridable,
+        })
+        .collect();
+    let states = ctx
+        .states
+        .iter()
+        .map(|s| {
+            let element = &graph.elements[s.element.index()];
+            let init = match &element.initial {
+                Some(expr) => lower_constant(&mut out, expr, &format!("the initial value of `{}`", element.name), element.span, &mut diags),
+                None => out.zero(),
+            };
+            ode::State { name: s.name.clone(), element: element.name.clone(), kind: s.kind, init }
+        })
+        .collect();
+    ctx.diags.extend(diags);
+
+    let uses = count_uses(ctx, blocks);
+    let mut value_of: Vec<Option<NodeId>> = vec![None; ctx.unknowns.len()];
+    let mut memo: FastMap<NodeId, NodeId> = FastMap::default();
+    let mut vars: Vec<ode::VarInfo> = Vec::new();
+    let mut defs: Vec<Option<NodeId>> = Vec::new();
+    let mut steps = Vec::new();
+    let mut taken: FastMap<String, u32> = FastMap::default();
+    let mut new_var = |vars: &mut Vec<ode::VarInfo>, out: &mut Dag, name: &str| {
+        // Two unnamed bonds between the same junctions would share a name.
+        let count = taken.entry(name.to_string()).or_insert(0);
+        *count += 1;
+        let name = if *count == 1 { name.to_string() } else { format!("{name}#{count}") };
+        vars.push(ode::VarInfo { name });
+        let k = (vars.len() - 1) as u32;
+        (k, out.intern(Node::Var(k)))
+    };
+    for block in blocks {
+        match block {
+            Block::Assign(u) => {
+                let unknown = &ctx.unknowns[*u as usize];
+                let Some(Def::Explicit(def)) = unknown.def else { panic!("assigned unknown without explicit definition") };
+                if uses[*u as usize] == 0 && !unknown.named {
+                    continue;
+                }
+                let value = translate(&ctx.dag, &mut out, def, &value_of, &mut memo);
+                let trivial = matches!(out.node(value), Node::Const(_) | Node::Param(_) | Node::State(_) | Node::Var(_) | Node::Time);
+                if trivial || (uses[*u as usize] < 2 && !unknown.named) {
+                    value_of[*u as usize] = Some(value);
+                } else {
+                    let (k, node) = new_var(&mut vars, &mut out, &unknown.name);
+                    steps.push(ode::Step::Assign { var: k, value });
+                    defs.push(Some(value));
+                    value_of[*u as usize] = Some(node);
+                }
+            }
+            Block::Newton { tears, residuals, jacobian } => {
+                let mut newton_vars = Vec::new();
+                for &t in tears {
+                    let (k, node) = new_var(&mut vars, &mut out, &ctx.unknowns[t as usize].name);
+                    defs.push(None);
+                    newton_vars.push(k);
+                    value_of[t as usize] = Some(node);
+                }
+                let residuals = residuals.iter().map(|&r| translate(&ctx.dag, &mut out, r, &value_of, &mut memo)).collect();
+                let jacobian = jacobian.iter().map(|&j| translate(&ctx.dag, &mut out, j, &value_of, &mut memo)).collect();
+                steps.push(ode::Step::Newton { vars: newton_vars, residuals, jacobian });
+            }
+        }
+    }
+    let read = |u: u32, value_of: &[Option<NodeId>]| {
+        value_of[u as usize].unwrap_or_else(|| panic!("unknown {} read before it is computed", ctx.unknowns[u as usize].name))
+    };
+    let derivatives: Vec<NodeId> = ctx.states.iter().map(|s| read(s.derivative, &value_of)).collect();
+    let relations = ctx
+        .relations
+        .iter()
+        .map(|r| {
+            let lhs = translate(&ctx.dag, &mut out, r.lhs, &value_of, &mut memo);
+            let rhs = translate(&ctx.dag, &mut out, r.rhs, &value_of, &mut memo);
+            events::relation(&mut out, r.op, lhs, rhs, r.origin.clone())
+        })
+        .collect();
+    let outputs = if graph.outputs.is_empty() {
+        ctx.states
+            .iter()
+            .enumerate()
+            .map(|(i, s)| ode::Output { name: s.name.clone(), value: out.intern(Node::State(i as u32)) })
+            .collect()
+    } else {
+        graph
+            .outputs
+            .iter()
+            .map(|&s| ode::Output { name: graph.signals[s.index()].name.clone(), value: read(ctx.signal(s), &value_of) })
+            .collect()
+    };
+    let jacobian = jacobian(&mut out, &defs, &derivatives);
+    note_differential_causality(ctx);
+    let e = &graph.experiment;
+    ode::System {
+        name: graph.name.clone(),
+        nodes: out.nodes,
+        params,
+        states,
+        vars,
+        steps,
+        derivatives,
+        outputs,
+        relations,
+        jacobian,
+        experiment: ode::Experiment {
+            start: e.start,
+            stop: e.stop,
+            interval: e.interval,
+            solver: e.solver.clone(),
+            rtol: e.rtol,
+            atol: e.atol,
+            max_step: e.max_step,
+        },
+    }
+}
+
+/// A node of the first DAG in the final one, unknowns replaced by their values.
+fn translate(src: &Dag, out: &mut Dag, root: NodeId, value_of: &[Option<NodeId>], memo: &mut FastMap<NodeId, NodeId>) -> NodeId {
+    let mut leaf = |_: &mut Dag, node: Node| match node {
+        Node::Var(u) => Some(value_of[u as usize].unwrap_or_else(|| panic!("unknown {u} read before it is computed"))),
+        _ => None,
+    };
+    rebuild(Some(&src.nodes), out, root, memo, &mut leaf)
+}
+
+/// How many distinct expressions read each unknown: definitions of others, state
+/// derivatives, outputs, relations and Newton blocks.
+fn count_uses(ctx: &Ctx<'_>, blocks: &[Block]) -> Vec<u32> {
+    let mut uses = vec![0u32; ctx.unknowns.len()];
+    let mut stamp = vec![u32::MAX; ctx.dag.nodes.len()];
+    let mut stack = Vec::new();
+    let mut pass = 0u32;
+    let mut count = |root: NodeId, uses: &mut Vec<u32>| {
+        for v in read_vars(&ctx.dag, root, pass, &mut stamp, &mut stack) {
+            uses[v as usize] += 1;
+        }
+        pass += 1;
+    };
+    for block in blocks {
+        match block {
+            Block::Assign(u) => {
+                if let Some(Def::Explicit(def)) = ctx.unknowns[*u as usize].def {
+                    count(def, &mut uses);
+                }
+            }
+            Block::Newton { residuals, jacobian, .. } => {
+                for &r in residuals.iter().chain(jacobian) {
+                    count(r, &mut uses);
+                }
+            }
+        }
+    }
+    for s in &ctx.states {
+        uses[s.derivative as usize] += 1;
+    }
+    for r in &ctx.relations {
+        count(r.lhs, &mut uses);
+        count(r.rhs, &mut uses);
+    }
+    for &s in &ctx.graph.outputs {
+        uses[ctx.signal(s) as usize] += 1;
+    }
+    uses
+}
+
+/// A note per storage element in differential causality, naming the storage
+/// elements whose states it follows.
+fn note_differential_causality(ctx: &mut Ctx<'_>) {
+    let graph = ctx.graph;
+    let mut notes = Vec::new();
+    for (i, state) in ctx.state_of.iter().enumerate() {
+        let Some(StateRef::Dependent(u)) = state else { continue };
+        let element = &graph.elements[i];
+        let coupled: Vec<String> = states_behind(ctx, *u)
+            .into_iter()
+            .map(|s| format!("`{}`", graph.elements[ctx.states[s as usize].element.index()].name))
+            .collect();
+        let quantity = if element.kind == ElementKind::I { "inertia" } else { "compliance" };
+        let message = if coupled.is_empty() {
+            format!("`{}` is in differential causality: its state follows from the graph, and its {quantity} is eliminated symbolically", element.name)
+        } else {
+            format!(
+                "`{}` is rigidly coupled to {} (differential causality): its {quantity} is combined with theirs symbolically",
+                element.name,
+                coupled.join(", ")
+            )
+        };
+        notes.push(Diagnostic::note(codes::DIFFERENTIAL_CAUSALITY, element.span, message));
+    }
+    ctx.diags.extend(notes);
+}
+
+/// The states an unknown depends on, through the definitions of the unknowns it reads
+/// (a bounded search: the note is a courtesy, not worth quadratic time).
+fn states_behind(ctx: &Ctx<'_>, u: u32) -> Vec<u32> {
+    const BUDGET: usize = 10_000;
+    let mut seen: FastMap<NodeId, ()> = FastMap::default();
+    let mut stack: Vec<NodeId> = Vec::new();
+    let push_def = |u: u32, stack: &mut Vec<NodeId>| {
+        if let Some(Def::Explicit(d) | Def::Implicit(d)) = ctx.unknowns[u as usize].def {
+            stack.push(d);
+        }
+    };
+    push_def(u, &mut stack);
+    let mut states = Vec::new();
+    while let Some(id) = stack.pop() {
+        if seen.len() > BUDGET {
+            break;
+        }
+        if seen.insert(id, ()).is_some() {
+            continue;
+        }
+        match ctx.dag.node(id) {
+            Node::State(s) => states.push(s),
+            Node::Var(v) => push_def(v, &mut stack),
+            node => stack.extend(children(node)),
+        }
+    }
+    states.sort_unstable();
+    states.dedup();
+    states
+}

@@ -1,0 +1,302 @@
+//! The working state of equation generation: the unknowns (every bond's effort and
+//! flow, every signal, dependent storage and time derivatives), their defining
+//! expressions in a first DAG, the states and the relations met so far.
+//!
+//! In this first DAG `Node::Var(u)` stands for unknown `u`, not for an algebraic
+//! variable of the result: `assemble` rebuilds the final DAG once the order is known.
+
+use bgc_parser::{Diagnostic, Span};
+
+use super::codes;
+use super::dag::{Dag, FastMap};
+use crate::causality::Assignment;
+use crate::graph::{BinOp, BondGraph, BondId, ElementId, Expr, SignalId, UnOp};
+use crate::ode::{CmpOp, Node, NodeId, StateKind};
+
+/// How an unknown is determined.
+#[derive(Clone, Copy, Debug)]
+pub enum Def {
+    /// `u = value`.
+    Explicit(NodeId),
+    /// `residual(u, …) = 0`, solved for `u` numerically (a law with no inverse).
+    Implicit(NodeId),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UnknownKind {
+    Effort(BondId),
+    Flow(BondId),
+    Signal(SignalId),
+    /// The p or q of a storage element in differential causality.
+    DependentState(ElementId),
+    /// The time derivative of another unknown.
+    Derivative(u32),
+}
+
+#[derive(Clone, Debug)]
+pub struct Unknown {
+    pub kind: UnknownKind,
+    /// The variable's name in the result: `front.damper.e`, `b7.f`, `front.travel`.
+    pub name: String,
+    /// The element (or signal) whose law defines it, for traces and messages.
+    pub origin: String,
+    pub def: Option<Def>,
+    /// Named by the user (a named bond or a signal): kept as a variable when not trivial.
+    pub named: bool,
+    /// Efforts and flows of R elements are the preferred tearing variables.
+    pub of_resistor: bool,
+}
+
+/// Where an element's `p`/`q` comes from.
+#[derive(Clone, Copy, Debug)]
+pub enum StateRef {
+    /// A true state of the system (index into `states`).
+    Integral(u32),
+    /// A storage element in differential causality: its p/q is unknown `u`.
+    Dependent(u32),
+}
+
+#[derive(Clone, Debug)]
+pub struct StateDraft {
+    pub element: ElementId,
+    pub name: String,
+    pub kind: StateKind,
+    /// The unknown that is the state's time derivative (an effort or flow).
+    pub derivative: u32,
+}
+
+#[derive(Clone, Debug)]
+pub struct RelationDraft {
+    pub op: CmpOp,
+    pub lhs: NodeId,
+    pub rhs: NodeId,
+    pub origin: String,
+}
+
+pub struct Ctx<'g> {
+    pub graph: &'g BondGraph,
+    pub assignment: &'g Assignment,
+    pub dag: Dag,
+    pub unknowns: Vec<Unknown>,
+    pub states: Vec<StateDraft>,
+    pub state_of: Vec<Option<StateRef>>,
+    pub relations: Vec<RelationDraft>,
+    /// Keyed by the operator's discriminant (`CmpOp` has no `Hash`) and both sides.
+    relation_index: FastMap<(u8, NodeId, NodeId), u32>,
+    /// Unknown → the unknown that is its time derivative.
+    pub derivative_of: FastMap<u32, u32>,
+    pub diags: Vec<Diagnostic>,
+    constant_memo: FastMap<NodeId, bool>,
+}
+
+impl<'g> Ctx<'g> {
+    pub fn new(graph: &'g BondGraph, assignment: &'g Assignment) -> Ctx<'g> {
+        let mut unknowns = Vec::with_capacity(2 * graph.bonds.len() + graph.signals.len());
+        for (i, bond) in graph.bonds.iter().enumerate() {
+            let b = BondId(i as u32);
+            let base = bond_name(graph, b);
+            let named = bond.name.is_some();
+            for (kind, suffix) in [(UnknownKind::Effort(b), "e"), (UnknownKind::Flow(b), "f")] {
+                unknowns.push(Unknown {
+                    kind,
+                    name: format!("{base}.{suffix}"),
+                    origin: String::new(),
+                    def: None,
+                    named,
+                    of_resistor: false,
+                });
+            }
+        }
+        for (i, signal) in graph.signals.iter().enumerate() {
+            unknowns.push(Unknown {
+                kind: UnknownKind::Signal(SignalId(i as u32)),
+                name: signal.name.clone(),
+                origin: format!("signal {}", signal.name),
+                def: None,
+                named: true,
+                of_resistor: false,
+            });
+        }
+        Ctx {
+            graph,
+            assignment,
+            dag: Dag::new(),
+            unknowns,
+            states: Vec::new(),
+            state_of: vec![None; graph.elements.len()],
+            relations: Vec::new(),
+            relation_index: FastMap::default(),
+            derivative_of: FastMap::default(),
+            diags: Vec::new(),
+            constant_memo: FastMap::default(),
+        }
+    }
+
+    pub fn effort(b: BondId) -> u32 {
+        2 * b.0
+    }
+
+    pub fn flow(b: BondId) -> u32 {
+        2 * b.0 + 1
+    }
+
+    pub fn signal(&self, s: SignalId) -> u32 {
+        2 * self.graph.bonds.len() as u32 + s.0
+    }
+
+    pub fn var(&mut self, unknown: u32) -> NodeId {
+        self.dag.intern(Node::Var(unknown))
+    }
+
+    /// Append a new unknown and return its index.
+    pub fn push_unknown(&mut self, unknown: Unknown) -> u32 {
+        self.unknowns.push(unknown);
+        (self.unknowns.len() - 1) as u32
+    }
+
+    /// Give unknown `u` its definition. Two definitions mean the strokes are
+    /// inconsistent, which causality must not produce: that is a compiler bug.
+    pub fn define(&mut self, u: u32, def: Def, origin: &str) {
+        let unknown = &mut self.unknowns[u as usize];
+        assert!(unknown.def.is_none(), "unknown {} defined twice (second by {origin})", unknown.name);
+        unknown.def = Some(def);
+        unknown.origin = origin.to_string();
+    }
+
+    /// Lower a resolved expression into the first DAG. Relations outside `noevent`
+    /// become modes; `origin` names them in messages.
+    pub fn lower(&mut self, expr: &Expr, origin: &str, span: Span) -> NodeId {
+        self.lower_in(expr, origin, span, false)
+    }
+
+    fn lower_in(&mut self, expr: &Expr, origin: &str, span: Span, direct: bool) -> NodeId {
+        match expr {
+            Expr::Const(c) => self.dag.num(*c),
+            Expr::Time => self.dag.intern(Node::Time),
+            Expr::Param(p) => self.dag.intern(Node::Param(p.0)),
+            Expr::Signal(s) => {
+                let u = self.signal(*s);
+                self.var(u)
+            }
+            Expr::Effort(b) => self.var(Ctx::effort(*b)),
+            Expr::Flow(b) => self.var(Ctx::flow(*b)),
+            Expr::State(el) => self.lower_state(*el, span),
+            Expr::Unary(op, a) => {
+                let a = self.lower_in(a, origin, span, direct);
+                self.dag.unary(*op, a)
+            }
+            Expr::Binary(op, a, b) => {
+                let l = self.lower_in(a, origin, span, direct);
+                let r = self.lower_in(b, origin, span, direct);
+                match comparison(*op) {
+                    Some(cmp) if !direct && !(self.is_constant(l) && self.is_constant(r)) => {
+                        self.relation(cmp, l, r, origin)
+                    }
+                    _ => self.dag.binary(*op, l, r),
+                }
+            }
+            Expr::Call(f, args) => {
+                let args: Vec<NodeId> = args.iter().map(|a| self.lower_in(a, origin, span, direct)).collect();
+                match args.as_slice() {
+                    [a] => self.dag.call1(*f, *a),
+                    [a, b] => self.dag.call2(*f, *a, *b),
+                    _ => panic!("call of {} with {} arguments reached equations", f.name(), args.len()),
+                }
+            }
+            Expr::If(c, a, b) => {
+                let c = self.lower_in(c, origin, span, direct);
+                let a = self.lower_in(a, origin, span, direct);
+                let b = self.lower_in(b, origin, span, direct);
+                self.dag.if_(c, a, b)
+            }
+            Expr::NoEvent(inner) => self.lower_in(inner, origin, span, true),
+        }
+    }
+
+    fn lower_state(&mut self, el: ElementId, span: Span) -> NodeId {
+        match self.state_of[el.index()] {
+            Some(StateRef::Integral(i)) => self.dag.intern(Node::State(i)),
+            Some(StateRef::Dependent(u)) => self.var(u),
+            None => {
+                let element = &self.graph.elements[el.index()];
+                let message = format!(
+                    "`{}` is a {} element: it has no state to read",
+                    element.name,
+                    element.kind.as_str()
+                );
+                let d = Diagnostic::error(codes::UNDEFINED_QUANTITY, span, message);
+                self.diags.push(d);
+                self.dag.zero()
+            }
+        }
+    }
+
+    /// The mode node of relation `lhs op rhs`, sharing identical relations.
+    fn relation(&mut self, op: CmpOp, lhs: NodeId, rhs: NodeId, origin: &str) -> NodeId {
+        let key = (op as u8, lhs, rhs);
+        let index = match self.relation_index.get(&key) {
+            Some(&i) => i,
+            None => {
+                let i = self.relations.len() as u32;
+                self.relations.push(RelationDraft { op, lhs, rhs, origin: origin.to_string() });
+                self.relation_index.insert(key, i);
+                i
+            }
+        };
+        self.dag.intern(Node::Mode(index))
+    }
+
+    /// True when the node reads only constants and params (its value never changes
+    /// during a run).
+    pub fn is_constant(&mut self, id: NodeId) -> bool {
+        if let Some(&known) = self.constant_memo.get(&id) {
+            return known;
+        }
+        let node = self.dag.node(id);
+        let constant = match node {
+            Node::Const(_) | Node::Param(_) => true,
+            Node::Time | Node::State(_) | Node::Var(_) | Node::Mode(_) => false,
+            _ => super::dag::children(node).all(|c| self.is_constant(c)),
+        };
+        self.constant_memo.insert(id, constant);
+        constant
+    }
+}
+
+/// The event operator of a comparison, `None` for arithmetic and logic.
+pub fn comparison(op: BinOp) -> Option<CmpOp> {
+    Some(match op {
+        BinOp::Lt => CmpOp::Lt,
+        BinOp::Le => CmpOp::Le,
+        BinOp::Gt => CmpOp::Gt,
+        BinOp::Ge => CmpOp::Ge,
+        BinOp::Eq => CmpOp::Eq,
+        BinOp::Ne => CmpOp::Ne,
+        _ => return None,
+    })
+}
+
+/// `-x` as an expression, for the symbolic inversions.
+pub fn negate(e: Expr) -> Expr {
+    Expr::Unary(UnOp::Neg, Box::new(e))
+}
+
+/// The readable name of a bond: its own name, else the element at its end that is
+/// not a junction (`front.damper`, `lever.2`), else `from->to`.
+pub fn bond_name(graph: &BondGraph, b: BondId) -> String {
+    let bond = &graph.bonds[b.index()];
+    if let Some(name) = &bond.name {
+        return name.clone();
+    }
+    for end in [bond.to, bond.from] {
+        let element = &graph.elements[end.element.index()];
+        match element.kind.ports() {
+            Some(1) => return element.name.clone(),
+            Some(_) => return format!("{}.{}", element.name, end.port),
+            None => {}
+        }
+    }
+    let from = &graph.elements[bond.from.element.index()].name;
+    let to = &graph.elements[bond.to.element.index()].name;
+    format!("{from}->{to}")
+}

@@ -1,0 +1,210 @@
+//! Algebraic loops: tearing, the symbolic solution of loops affine in their tearing
+//! variables, and Newton blocks for the rest.
+
+use bgc_parser::Diagnostic;
+
+use super::codes;
+use super::context::{Ctx, Def, UnknownKind};
+use super::dag::{Dag, FastMap, children};
+use super::derive::derive;
+use super::rebuild::rebuild;
+use super::sort::components;
+use super::storage::element_span;
+use crate::ode::{Node, NodeId};
+
+/// Loops with more tearing variables than this go to Newton even when affine: the
+/// symbolic elimination grows quickly and is no cheaper than an LU at run time.
+const MAX_SYMBOLIC_TEARS: usize = 4;
+
+/// One step of the causal order, in terms of unknowns.
+#[derive(Clone, Debug)]
+pub enum Block {
+    Assign(u32),
+    /// Solve `residuals = 0` for `tears` (in the first DAG; residuals read only the
+    /// tears and unknowns computed earlier).
+    Newton { tears: Vec<u32>, residuals: Vec<NodeId>, jacobian: Vec<NodeId> },
+}
+
+/// Turn the loop `members` (a strongly connected component) into blocks.
+pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &[Vec<u32>], members: &[u32]) -> Vec<Block> {
+    let (tears, rest) = tear(ctx, deps, members);
+    // Each non-tear member as an expression of the tears and of earlier unknowns.
+    let mut expanded: FastMap<u32, NodeId> = FastMap::default();
+    let mut memo = FastMap::default();
+    for &v in &rest {
+        let Some(Def::Explicit(def)) = ctx.unknowns[v as usize].def else {
+            panic!("implicit unknown {} was not torn", ctx.unknowns[v as usize].name)
+        };
+        let value = substitute(&mut ctx.dag, def, &expanded, &mut memo);
+        expanded.insert(v, value);
+    }
+    let residuals: Vec<NodeId> = tears
+        .iter()
+        .map(|&t| match ctx.unknowns[t as usize].def {
+            Some(Def::Explicit(def)) => {
+                let value = substitute(&mut ctx.dag, def, &expanded, &mut memo);
+                let var = ctx.var(t);
+                ctx.dag.sub(var, value)
+            }
+            Some(Def::Implicit(residual)) => substitute(&mut ctx.dag, residual, &expanded, &mut memo),
+            None => panic!("loop member without definition"),
+        })
+        .collect();
+    let jacobian = jacobian(&mut ctx.dag, &residuals, &tears);
+    let names = tears.iter().map(|&t| format!("`{}`", ctx.unknowns[t as usize].name)).collect::<Vec<_>>().join(", ");
+    let span = element_span(ctx, &ctx.unknowns[tears[0] as usize].origin.clone());
+    let differential = members.iter().any(|&m| {
+        matches!(ctx.unknowns[m as usize].kind, UnknownKind::Derivative(_) | UnknownKind::DependentState(_))
+    });
+    let affine = jacobian.iter().all(|&entry| !reads_any(&ctx.dag, entry, &tears));
+    let mut blocks = Vec::with_capacity(members.len());
+    if affine && tears.len() <= MAX_SYMBOLIC_TEARS {
+        let zeros: FastMap<u32, NodeId> = tears.iter().map(|&t| (t, ctx.dag.zero())).collect();
+        let mut zero_memo = FastMap::default();
+        let offsets: Vec<NodeId> =
+            residuals.iter().map(|&r| substitute(&mut ctx.dag, r, &zeros, &mut zero_memo)).collect();
+        let Some(solution) = solve_linear(&mut ctx.dag, &jacobian, &offsets) else {
+            ctx.diags.push(Diagnostic::error(
+                codes::SINGULAR_LOOP,
+                span,
+                format!("the algebraic loop through {names} has no unique solution"),
+            ));
+            return blocks;
+        };
+        for (&t, &value) in tears.iter().zip(&solution) {
+            ctx.unknowns[t as usize].def = Some(Def::Explicit(value));
+            blocks.push(Block::Assign(t));
+        }
+        if !differential {
+            ctx.diags.push(Diagnostic::note(
+                codes::LOOP_SOLVED,
+                span,
+                format!("algebraic loop of {} variables solved symbolically for {names}", members.len()),
+            ));
+        }
+    } else {
+        ctx.diags.push(
+            Diagnostic::note(
+                codes::LOOP_NEWTON,
+                span,
+                format!("algebraic loop of {} variables solved by Newton iteration on {names}", members.len()),
+            )
+            .with_note("the loop is not affine in its tearing variables"),
+        );
+        blocks.push(Block::Newton { tears: tears.clone(), residuals, jacobian });
+    }
+    blocks.extend(rest.into_iter().map(Block::Assign));
+    blocks
+}
+
+/// Choose tearing variables so that the rest of the loop is acyclic: implicit
+/// unknowns first (they must be iterated), then greedily the member of a remaining
+/// cycle that is an R variable and read most often. Returns the tears and the other
+/// members in causal order.
+fn tear(ctx: &Ctx<'_>, deps: &[Vec<u32>], members: &[u32]) -> (Vec<u32>, Vec<u32>) {
+    let local: FastMap<u32, usize> = members.iter().enumerate().map(|(i, &m)| (m, i)).collect();
+    let mut torn = vec![false; members.len()];
+    for (i, &m) in members.iter().enumerate() {
+        torn[i] = matches!(ctx.unknowns[m as usize].def, Some(Def::Implicit(_)));
+    }
+    loop {
+        let successors = |i: usize| -> Vec<usize> {
+            if torn[i] {
+                return Vec::new();
+            }
+            deps[members[i] as usize].iter().filter_map(|d| local.get(d).copied()).filter(|&j| !torn[j]).collect()
+        };
+        let order = components(members.len(), &successors);
+        let cyclic = order.iter().find(|c| c.len() > 1 || successors(c[0]).contains(&c[0]));
+        let Some(cycle) = cyclic else {
+            let tears = members.iter().zip(&torn).filter(|(_, t)| **t).map(|(&m, _)| m).collect();
+            let rest = order.into_iter().flatten().filter(|&i| !torn[i]).map(|i| members[i]).collect();
+            return (tears, rest);
+        };
+        let readers = |i: usize| cycle.iter().filter(|&&j| successors(j).contains(&i)).count();
+        let best = cycle
+            .iter()
+            .copied()
+            .max_by_key(|&i| (ctx.unknowns[members[i] as usize].of_resistor, readers(i), std::cmp::Reverse(i)))
+            .expect("a cycle has members");
+        torn[best] = true;
+    }
+}
+
+/// Replace `Var(u)` by `values[u]` where given.
+fn substitute(dag: &mut Dag, root: NodeId, values: &FastMap<u32, NodeId>, memo: &mut FastMap<NodeId, NodeId>) -> NodeId {
+    // Memo entries stay valid while `values` only grows with unknowns not yet read
+    // (members are expanded in causal order).
+    let mut leaf = |_: &mut Dag, node: Node| match node {
+        Node::Var(u) => values.get(&u).copied(),
+        _ => None,
+    };
+    rebuild(None, dag, root, memo, &mut leaf)
+}
+
+/// Row-major d residual_i / d tear_j.
+fn jacobian(dag: &mut Dag, residuals: &[NodeId], tears: &[u32]) -> Vec<NodeId> {
+    let mut entries = Vec::with_capacity(residuals.len() * tears.len());
+    for &r in residuals {
+        for &t in tears {
+            let mut memo = FastMap::default();
+            let mut leaf = |dag: &mut Dag, node: Node| if node == Node::Var(t) { dag.one() } else { dag.zero() };
+            entries.push(derive(dag, r, &mut memo, &mut leaf));
+        }
+    }
+    entries
+}
+
+fn reads_any(dag: &Dag, root: NodeId, vars: &[u32]) -> bool {
+    let mut seen: FastMap<NodeId, ()> = FastMap::default();
+    let mut stack = vec![root];
+    while let Some(id) = stack.pop() {
+        if seen.insert(id, ()).is_some() {
+            continue;
+        }
+        match dag.node(id) {
+            Node::Var(v) if vars.contains(&v) => return true,
+            node => stack.extend(children(node)),
+        }
+    }
+    false
+}
+
+/// Solve `A·x + b = 0` symbolically by Gaussian elimination (pivots chosen among
+/// entries not known to be zero, constants preferred); `None` when a column has no
+/// possible pivot.
+fn solve_linear(dag: &mut Dag, a: &[NodeId], b: &[NodeId]) -> Option<Vec<NodeId>> {
+    let n = b.len();
+    let mut m: Vec<Vec<NodeId>> = (0..n)
+        .map(|i| {
+            let mut row = a[i * n..(i + 1) * n].to_vec();
+            row.push(dag.neg(b[i]));
+            row
+        })
+        .collect();
+    for c in 0..n {
+        let candidates = (c..n).filter(|&r| !dag.is_const(m[r][c], 0.0));
+        let pivot = candidates.clone().find(|&r| dag.constant(m[r][c]).is_some()).or_else(|| candidates.clone().next())?;
+        m.swap(c, pivot);
+        for r in c + 1..n {
+            if dag.is_const(m[r][c], 0.0) {
+                continue;
+            }
+            let factor = dag.div(m[r][c], m[c][c]);
+            for j in c..=n {
+                let scaled = dag.mul(factor, m[c][j]);
+                m[r][j] = dag.sub(m[r][j], scaled);
+            }
+        }
+    }
+    let mut x = vec![dag.zero(); n];
+    for c in (0..n).rev() {
+        let mut acc = m[c][n];
+        for j in c + 1..n {
+            let known = dag.mul(m[c][j], x[j]);
+            acc = dag.sub(acc, known);
+        }
+        x[c] = dag.div(acc, m[c][c]);
+    }
+    Some(x)
+}

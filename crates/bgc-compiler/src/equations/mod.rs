@@ -1,0 +1,95 @@
+//! The equations stage: a causal bond graph to the `ode::System` IR.
+//!
+//! 1. `storage::classify`: which storage elements hold states, which are dependent;
+//! 2. `element_laws::define_all`: every bond variable and signal gets its defining
+//!    expression, in the causal form its element's strokes give (R laws inverted
+//!    symbolically where needed, else solved implicitly);
+//! 3. `storage::define_time_derivatives`: the time derivatives dependent storage needs;
+//! 4. `order`: strongly connected components in causal order; loops are torn and
+//!    solved symbolically when affine, else become Newton blocks (`loops`);
+//! 5. `assemble::assemble`: the final DAG, variables, relations, outputs, Jacobian.
+
+mod assemble;
+mod codes;
+mod constants;
+mod context;
+mod dag;
+mod derive;
+mod element_laws;
+mod events;
+mod invert;
+mod jacobian;
+mod loops;
+mod rebuild;
+mod sort;
+mod storage;
+#[cfg(test)]
+mod tests;
+
+use bgc_parser::{Diagnostic, has_errors};
+
+use crate::causality::Assignment;
+use crate::graph::BondGraph;
+use crate::ode;
+use context::Ctx;
+use loops::Block;
+
+pub use codes::*;
+pub use dag::fold;
+
+/// Generate the equations of a causal bond graph. The diagnostics hold notes and
+/// warnings for what was done (loops solved, laws inverted numerically, dependent
+/// storage eliminated) and errors only where no solution exists; the system is `None`
+/// exactly when there is an error.
+pub fn generate(graph: &BondGraph, assignment: &Assignment) -> (Option<ode::System>, Vec<Diagnostic>) {
+    assert_eq!(assignment.effort_by.len(), graph.bonds.len(), "assignment does not match the graph");
+    let mut ctx = Ctx::new(graph, assignment);
+    storage::classify(&mut ctx);
+    element_laws::define_all(&mut ctx);
+    if !has_errors(&ctx.diags) {
+        storage::define_time_derivatives(&mut ctx);
+    }
+    if has_errors(&ctx.diags) {
+        return (None, ctx.diags);
+    }
+    let blocks = order(&mut ctx);
+    if has_errors(&ctx.diags) {
+        return (None, ctx.diags);
+    }
+    let system = assemble::assemble(&mut ctx, &blocks);
+    if has_errors(&ctx.diags) {
+        return (None, ctx.diags);
+    }
+    (Some(system), ctx.diags)
+}
+
+/// The unknowns in causal order, loops resolved.
+fn order(ctx: &mut Ctx<'_>) -> Vec<Block> {
+    let deps = sort::dependencies(ctx);
+    let undefined: Vec<usize> = (0..ctx.unknowns.len()).filter(|&u| ctx.unknowns[u].def.is_none()).collect();
+    if let Some(&u) = undefined.first() {
+        let name = ctx.unknowns[u].name.clone();
+        ctx.diags.push(Diagnostic::error(
+            codes::UNDEFINED_QUANTITY,
+            ctx.graph.span,
+            format!("no element defines `{name}` under this causality"),
+        ));
+        return Vec::new();
+    }
+    let successors = |u: usize| deps[u].iter().map(|&v| v as usize).collect();
+    let components = sort::components(ctx.unknowns.len(), &successors);
+    let mut blocks = Vec::with_capacity(ctx.unknowns.len());
+    for component in components {
+        let members: Vec<u32> = component.iter().map(|&u| u as u32).collect();
+        let single = members.len() == 1;
+        if single
+            && !sort::is_self_loop(&deps, component[0])
+            && matches!(ctx.unknowns[component[0]].def, Some(context::Def::Explicit(_)))
+        {
+            blocks.push(Block::Assign(members[0]));
+        } else {
+            blocks.extend(loops::solve_loop(ctx, &deps, &members));
+        }
+    }
+    blocks
+}

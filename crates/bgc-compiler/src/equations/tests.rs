@@ -1,0 +1,1 @@
+//! Unit tests of the DAG builder, differentiation and inversion.
