@@ -15,7 +15,10 @@ pub(crate) struct ChatterWatch {
 impl ChatterWatch {
     pub fn new(n_guards: usize, span: f64) -> ChatterWatch {
         let window = (CHATTER_WINDOW * span.abs()).max(f64::MIN_POSITIVE);
-        ChatterWatch { recent: vec![VecDeque::with_capacity(CHATTER_EVENTS); n_guards], window }
+        ChatterWatch {
+            recent: vec![VecDeque::with_capacity(CHATTER_EVENTS); n_guards],
+            window,
+        }
     }
 
     /// Note an event of `root` at `t`; `Some((count, window))` when it chatters.
@@ -26,7 +29,8 @@ impl ChatterWatch {
             times.pop_front();
         }
         let first = *times.front()?;
-        (times.len() == CHATTER_EVENTS && t - first <= self.window).then(|| (CHATTER_EVENTS as u64, t - first))
+        (times.len() == CHATTER_EVENTS && t - first <= self.window)
+            .then_some((CHATTER_EVENTS as u64, t - first))
     }
 
     pub fn clear(&mut self, root: usize) {

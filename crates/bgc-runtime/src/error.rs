@@ -10,8 +10,15 @@ pub enum SimError {
     NonFiniteOutput { output: usize, value: f64, t: f64 },
     #[error("step size underflow (h = {h:e}) at t = {t}")]
     StepSizeUnderflow { t: f64, h: f64 },
-    #[error("guard {root} chatters at t = {t} ({count} events in {window:e} s) and no sliding motion exists")]
-    Chattering { root: usize, t: f64, count: u64, window: f64 },
+    #[error(
+        "guard {root} chatters at t = {t} ({count} events in {window:e} s) and no sliding motion exists"
+    )]
+    Chattering {
+        root: usize,
+        t: f64,
+        count: u64,
+        window: f64,
+    },
     #[error("Newton iteration failed to converge at t = {t}")]
     NewtonFailure { t: f64 },
     #[error("the stiff solver's iteration matrix is singular at t = {t}")]

@@ -69,8 +69,8 @@ impl GuardMonitor {
     /// is in the zero band (it then adopts the first sign it shows).
     pub fn restart(&mut self, g: &[f64]) {
         self.observe(g);
-        for i in 0..g.len() {
-            self.last_sign[i] = self.sign(i, g[i]);
+        for (i, &gi) in g.iter().enumerate() {
+            self.last_sign[i] = self.sign(i, gi);
         }
     }
 
@@ -81,18 +81,26 @@ impl GuardMonitor {
 
     /// Scan the step [t0, t1]; `guards(τ, g)` evaluates every guard at τ on the dense
     /// output. Returns the earliest crossing, with the guards crossing simultaneously.
-    pub fn scan(&mut self, t0: f64, t1: f64, guards: &mut dyn FnMut(f64, &mut [f64])) -> Option<Located> {
-        let n = self.last_sign.len();
+    pub fn scan(
+        &mut self,
+        t0: f64,
+        t1: f64,
+        guards: &mut dyn FnMut(f64, &mut [f64]),
+    ) -> Option<Located> {
         let mut g = std::mem::take(&mut self.samples);
         let mut result = None;
         let mut previous = t0;
         for j in 1..=SAMPLES {
-            let tau = if j == SAMPLES { t1 } else { t0 + (t1 - t0) * (j as f64 / SAMPLES as f64) };
+            let tau = if j == SAMPLES {
+                t1
+            } else {
+                t0 + (t1 - t0) * (j as f64 / SAMPLES as f64)
+            };
             guards(tau, &mut g);
             self.observe(&g);
             let mut candidates = Vec::new();
-            for i in 0..n {
-                let s = self.sign(i, g[i]);
+            for (i, &gi) in g.iter().enumerate() {
+                let s = self.sign(i, gi);
                 if s == 0 {
                     continue;
                 }
@@ -135,9 +143,19 @@ impl GuardMonitor {
             })
             .collect();
         let earliest = located.iter().map(|l| l.2).fold(f64::INFINITY, f64::min);
-        let group: Vec<&(usize, i8, f64)> = located.iter().filter(|l| l.2 <= earliest + tol).collect();
+        let group: Vec<&(usize, i8, f64)> =
+            located.iter().filter(|l| l.2 <= earliest + tol).collect();
         let t = group.iter().map(|l| l.2).fold(earliest, f64::max);
-        Located { t, crossings: group.iter().map(|&&(root, s, _)| Crossing { root, rising: s < 0 }).collect() }
+        Located {
+            t,
+            crossings: group
+                .iter()
+                .map(|&&(root, s, _)| Crossing {
+                    root,
+                    rising: s < 0,
+                })
+                .collect(),
+        }
     }
 }
 
@@ -157,8 +175,16 @@ fn illinois(mut a: f64, mut b: f64, tol: f64, phi: &mut dyn FnMut(f64) -> f64) -
         if iteration % 2 == 1 {
             width_two_ago = b - a;
         }
-        let secant = if fa - fb > 0.0 { b - fb * (b - a) / (fb - fa) } else { 0.5 * (a + b) };
-        let mut m = if force_bisection || !secant.is_finite() { 0.5 * (a + b) } else { secant };
+        let secant = if fa - fb > 0.0 {
+            b - fb * (b - a) / (fb - fa)
+        } else {
+            0.5 * (a + b)
+        };
+        let mut m = if force_bisection || !secant.is_finite() {
+            0.5 * (a + b)
+        } else {
+            secant
+        };
         m = m.clamp(a + 0.5 * tol, b - 0.5 * tol);
         let fm = phi(m);
         if fm < 0.0 {

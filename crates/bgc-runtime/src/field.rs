@@ -50,7 +50,8 @@ impl<'s, S: System + ?Sized> Model<'s, S> {
         match self.sliding {
             Some(slide) => {
                 let mut f = vec![0.0; x.len()];
-                let alpha = sliding::filippov(self.sys, slide, t, x, &mut f, &mut self.guard_scratch);
+                let alpha =
+                    sliding::filippov(self.sys, slide, t, x, &mut f, &mut self.guard_scratch);
                 self.rhs_evals += 2;
                 g[n_roots] = alpha;
                 g[n_roots + 1] = 1.0 - alpha;

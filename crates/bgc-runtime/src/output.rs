@@ -17,29 +17,62 @@ pub(crate) struct Recorder {
 }
 
 impl Recorder {
-    pub fn new(t0: f64, t_end: f64, interval: Option<f64>, n_outputs: usize, n_states: usize) -> Recorder {
+    pub fn new(
+        t0: f64,
+        t_end: f64,
+        interval: Option<f64>,
+        n_outputs: usize,
+        n_states: usize,
+    ) -> Recorder {
         let interval = interval.filter(|dt| dt.is_finite() && *dt > 0.0);
-        Recorder { t0, t_end, interval, next_k: 0, done: false, y: vec![0.0; n_outputs], x_scratch: vec![0.0; n_states] }
+        Recorder {
+            t0,
+            t_end,
+            interval,
+            next_k: 0,
+            done: false,
+            y: vec![0.0; n_outputs],
+            x_scratch: vec![0.0; n_states],
+        }
     }
 
     /// The next grid instant, snapped to `t_end` when within 1e-9 of a grid spacing.
     fn grid_time(&self, k: u64) -> f64 {
         let dt = self.interval.unwrap_or(self.t_end - self.t0);
         let t = self.t0 + k as f64 * dt;
-        if t > self.t_end - 1e-9 * dt { self.t_end } else { t }
+        if t > self.t_end - 1e-9 * dt {
+            self.t_end
+        } else {
+            t
+        }
     }
 
-    pub fn push<S: System + ?Sized>(&mut self, sys: &mut S, trace: &mut Trace, t: f64, x: &[f64]) -> Result<(), SimError> {
+    pub fn push<S: System + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        trace: &mut Trace,
+        t: f64,
+        x: &[f64],
+    ) -> Result<(), SimError> {
         sys.outputs(t, x, &mut self.y);
         if let Some(output) = self.y.iter().position(|v| !v.is_finite()) {
-            return Err(SimError::NonFiniteOutput { output, value: self.y[output], t });
+            return Err(SimError::NonFiniteOutput {
+                output,
+                value: self.y[output],
+                t,
+            });
         }
         trace.push(t, &self.y);
         Ok(())
     }
 
     /// The row at t0.
-    pub fn start<S: System + ?Sized>(&mut self, sys: &mut S, trace: &mut Trace, x: &[f64]) -> Result<(), SimError> {
+    pub fn start<S: System + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        trace: &mut Trace,
+        x: &[f64],
+    ) -> Result<(), SimError> {
         self.next_k = 1;
         self.done = self.t_end <= self.t0;
         self.push(sys, trace, self.t0, x)
@@ -78,7 +111,17 @@ impl Recorder {
     }
 
     /// A row at an event instant (after the switch); only without an output grid.
-    pub fn instant<S: System + ?Sized>(&mut self, sys: &mut S, trace: &mut Trace, t: f64, x: &[f64]) -> Result<(), SimError> {
-        if self.interval.is_none() { self.push(sys, trace, t, x) } else { Ok(()) }
+    pub fn instant<S: System + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        trace: &mut Trace,
+        t: f64,
+        x: &[f64],
+    ) -> Result<(), SimError> {
+        if self.interval.is_none() {
+            self.push(sys, trace, t, x)
+        } else {
+            Ok(())
+        }
     }
 }

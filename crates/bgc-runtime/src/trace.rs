@@ -61,7 +61,9 @@ impl Trace {
     }
 
     pub fn column(&self, j: usize) -> Vec<f64> {
-        (0..self.len()).map(|i| self.y[i * self.n_outputs + j]).collect()
+        (0..self.len())
+            .map(|i| self.y[i * self.n_outputs + j])
+            .collect()
     }
 
     pub fn push(&mut self, t: f64, y: &[f64]) {

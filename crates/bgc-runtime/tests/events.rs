@@ -11,26 +11,44 @@ use std::f64::consts::PI;
 
 #[test]
 fn mode_switch_at_half_is_located_to_1e_9() {
-    for solver in [SolverKind::Dopri5, SolverKind::Rosenbrock23, SolverKind::Radau5, SolverKind::Rk4] {
+    for solver in [
+        SolverKind::Dopri5,
+        SolverKind::Rosenbrock23,
+        SolverKind::Radau5,
+        SolverKind::Rk4,
+    ] {
         // x' = −1 while x > 0.5, then −2: from x0 = 1 the switch is at t = 0.5 exactly.
         let mut sys = Switched {
             x0: vec![1.0],
             modes: vec![false],
-            rhs: |_t: f64, _x: &[f64], m: &[bool], dx: &mut [f64]| dx[0] = if m[0] { -1.0 } else { -2.0 },
+            rhs: |_t: f64, _x: &[f64], m: &[bool], dx: &mut [f64]| {
+                dx[0] = if m[0] { -1.0 } else { -2.0 }
+            },
             guards: |_t: f64, x: &[f64], _m: &[bool], g: &mut [f64]| g[0] = x[0] - 0.5,
             on_event: flip_modes,
             time_events: vec![],
         };
-        let opts = Options { max_step: Some(0.03), ..options(solver, 1.0, 1e-8, 1e-10) };
+        let opts = Options {
+            max_step: Some(0.03),
+            ..options(solver, 1.0, 1e-8, 1e-10)
+        };
         let trace = simulate(&mut sys, &opts, &mut |_| {});
         assert_eq!(trace.status, Ok(()));
         assert_eq!(trace.events.len(), 1, "{solver:?}");
         let event = trace.events[0];
-        assert!((event.t - 0.5).abs() < 1e-9, "{solver:?}: switch at {}", event.t);
+        assert!(
+            (event.t - 0.5).abs() < 1e-9,
+            "{solver:?}: switch at {}",
+            event.t
+        );
         assert!(!event.rising);
         // x(1) = 0.5 − 2 · 0.5.
         let last = trace.len() - 1;
-        assert!((trace.row(last)[0] + 0.5).abs() < 1e-8, "{solver:?}: x(1) = {}", trace.row(last)[0]);
+        assert!(
+            (trace.row(last)[0] + 0.5).abs() < 1e-8,
+            "{solver:?}: x(1) = {}",
+            trace.row(last)[0]
+        );
         // The event instant appears twice (before and after the switch).
         let at_event = trace.t.iter().filter(|&&t| t == event.t).count();
         assert_eq!(at_event, 2);
@@ -54,10 +72,18 @@ fn harmonic_oscillator_zero_crossings_at_half_pi_plus_k_pi() {
         };
         let trace = simulate(&mut sys, &options(solver, 10.0, 1e-12, 1e-14), &mut |_| {});
         assert_eq!(trace.status, Ok(()));
-        assert_eq!(trace.events.len(), 3, "{solver:?}: zeros at 1.57, 4.71, 7.85");
+        assert_eq!(
+            trace.events.len(),
+            3,
+            "{solver:?}: zeros at 1.57, 4.71, 7.85"
+        );
         for (k, event) in trace.events.iter().enumerate() {
             let exact = PI / 2.0 + k as f64 * PI;
-            assert!((event.t - exact).abs() < 1e-9, "{solver:?} zero {k} at {} vs {exact}", event.t);
+            assert!(
+                (event.t - exact).abs() < 1e-9,
+                "{solver:?} zero {k} at {} vs {exact}",
+                event.t
+            );
             assert_eq!(event.rising, k % 2 == 1);
         }
     }
@@ -84,18 +110,26 @@ fn bouncing_ball_guard_reset_to_zero_does_not_refire() {
                 spurious += 1;
             }
             x[0] = 0.0;
-            x[1] = -e * x[1];
+            x[1] *= -e;
         },
         time_events: vec![],
     };
     let t_end = impacts[2] + 0.5 * (impacts[2] - impacts[1]);
-    let trace = simulate(&mut sys, &options(SolverKind::Dopri5, t_end, 1e-10, 1e-12), &mut |_| {});
+    let trace = simulate(
+        &mut sys,
+        &options(SolverKind::Dopri5, t_end, 1e-10, 1e-12),
+        &mut |_| {},
+    );
     drop(sys);
     assert_eq!(trace.status, Ok(()));
     assert_eq!(spurious, 0, "no re-firing on the way up");
     assert_eq!(trace.events.len(), 3);
     for (event, exact) in trace.events.iter().zip(impacts) {
-        assert!((event.t - exact).abs() < 1e-9, "impact at {} vs {exact}", event.t);
+        assert!(
+            (event.t - exact).abs() < 1e-9,
+            "impact at {} vs {exact}",
+            event.t
+        );
     }
 }
 
@@ -107,11 +141,17 @@ fn three_ms_excursion_inside_a_ten_ms_step_is_caught() {
         x0: vec![0.0],
         modes: vec![false],
         rhs: |_t: f64, _x: &[f64], _m: &[bool], dx: &mut [f64]| dx[0] = 1.0,
-        guards: |_t: f64, x: &[f64], _m: &[bool], g: &mut [f64]| g[0] = (x[0] - 0.105).powi(2) - 0.0015_f64.powi(2),
+        guards: |_t: f64, x: &[f64], _m: &[bool], g: &mut [f64]| {
+            g[0] = (x[0] - 0.105).powi(2) - 0.0015_f64.powi(2)
+        },
         on_event: flip_modes,
         time_events: vec![],
     };
-    let opts = Options { max_step: Some(0.01), initial_step: Some(0.01), ..options(SolverKind::Dopri5, 0.2, 1e-8, 1e-10) };
+    let opts = Options {
+        max_step: Some(0.01),
+        initial_step: Some(0.01),
+        ..options(SolverKind::Dopri5, 0.2, 1e-8, 1e-10)
+    };
     let trace = simulate(&mut sys, &opts, &mut |_| {});
     assert_eq!(trace.status, Ok(()));
     assert_eq!(trace.events.len(), 2);
@@ -122,11 +162,18 @@ fn three_ms_excursion_inside_a_ten_ms_step_is_caught() {
 #[test]
 fn fifty_ms_pulse_at_five_seconds_is_not_stepped_over() {
     // x' = u with u = 1 on [5, 5.05): time events at 5 and 5.05 (guards t − 5, t − 5.05).
-    for solver in [SolverKind::Dopri5, SolverKind::Rosenbrock23, SolverKind::Radau5, SolverKind::Auto] {
+    for solver in [
+        SolverKind::Dopri5,
+        SolverKind::Rosenbrock23,
+        SolverKind::Radau5,
+        SolverKind::Auto,
+    ] {
         let mut sys = Switched {
             x0: vec![0.0],
             modes: vec![false, false],
-            rhs: |_t: f64, _x: &[f64], m: &[bool], dx: &mut [f64]| dx[0] = if m[0] && !m[1] { 1.0 } else { 0.0 },
+            rhs: |_t: f64, _x: &[f64], m: &[bool], dx: &mut [f64]| {
+                dx[0] = if m[0] && !m[1] { 1.0 } else { 0.0 }
+            },
             guards: |t: f64, _x: &[f64], _m: &[bool], g: &mut [f64]| {
                 g[0] = t - 5.0;
                 g[1] = t - 5.05;
@@ -137,10 +184,28 @@ fn fifty_ms_pulse_at_five_seconds_is_not_stepped_over() {
         let trace = simulate(&mut sys, &options(solver, 10.0, 1e-6, 1e-9), &mut |_| {});
         assert_eq!(trace.status, Ok(()));
         let last = trace.len() - 1;
-        assert!((trace.row(last)[0] - 0.05).abs() < 1e-9, "{solver:?}: x(10) = {}", trace.row(last)[0]);
+        assert!(
+            (trace.row(last)[0] - 0.05).abs() < 1e-9,
+            "{solver:?}: x(10) = {}",
+            trace.row(last)[0]
+        );
         assert_eq!(trace.events.len(), 2);
-        assert_eq!((trace.events[0].t, trace.events[0].root, trace.events[0].rising), (5.0, 0, true));
-        assert_eq!((trace.events[1].t, trace.events[1].root, trace.events[1].rising), (5.05, 1, true));
+        assert_eq!(
+            (
+                trace.events[0].t,
+                trace.events[0].root,
+                trace.events[0].rising
+            ),
+            (5.0, 0, true)
+        );
+        assert_eq!(
+            (
+                trace.events[1].t,
+                trace.events[1].root,
+                trace.events[1].rising
+            ),
+            (5.05, 1, true)
+        );
     }
 }
 
@@ -155,7 +220,11 @@ fn guard_hovering_at_round_off_fires_nothing() {
         on_event: flip_modes,
         time_events: vec![],
     };
-    let trace = simulate(&mut sys, &options(SolverKind::Dopri5, 1.0, 1e-6, 1e-9), &mut |_| {});
+    let trace = simulate(
+        &mut sys,
+        &options(SolverKind::Dopri5, 1.0, 1e-6, 1e-9),
+        &mut |_| {},
+    );
     assert_eq!(trace.status, Ok(()));
     assert_eq!(trace.stats.events, 0);
     assert_eq!(*trace.t.last().unwrap(), 1.0);

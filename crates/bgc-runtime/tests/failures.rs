@@ -28,7 +28,12 @@ fn sqrt_of_falling_state() -> impl bgc_runtime::System {
 
 #[test]
 fn nan_derivative_names_its_state_and_keeps_rows() {
-    for solver in [SolverKind::Dopri5, SolverKind::Rosenbrock23, SolverKind::Radau5, SolverKind::Rk4] {
+    for solver in [
+        SolverKind::Dopri5,
+        SolverKind::Rosenbrock23,
+        SolverKind::Radau5,
+        SolverKind::Rk4,
+    ] {
         let mut sys = sqrt_of_falling_state();
         let trace = simulate(&mut sys, &options(solver, 2.0, 1e-6, 1e-9), &mut |_| {});
         match trace.status {
@@ -52,15 +57,28 @@ fn nan_derivative_names_its_state_and_keeps_rows() {
 }
 
 fn decay() -> common::Linear {
-    common::Linear::new(DMatrix::from_element(1, 1, -1.0), vec![0.0], vec![1.0], false)
+    common::Linear::new(
+        DMatrix::from_element(1, 1, -1.0),
+        vec![0.0],
+        vec![1.0],
+        false,
+    )
 }
 
 #[test]
 fn max_steps_stops_the_run_with_rows_kept() {
     let mut sys = decay();
-    let opts = Options { max_steps: 10, max_step: Some(0.01), ..Options::default() };
+    let opts = Options {
+        max_steps: 10,
+        max_step: Some(0.01),
+        ..Options::default()
+    };
     let trace = simulate(&mut sys, &opts, &mut |_| {});
-    assert!(matches!(trace.status, Err(SimError::MaxSteps { max_steps: 10, .. })), "{:?}", trace.status);
+    assert!(
+        matches!(trace.status, Err(SimError::MaxSteps { max_steps: 10, .. })),
+        "{:?}",
+        trace.status
+    );
     assert_eq!(trace.stats.steps + trace.stats.rejected, 10);
     assert_eq!(trace.len() as u64, 1 + trace.stats.steps);
 }
@@ -71,7 +89,12 @@ fn cancel_flag_is_checked_every_step() {
     // the flag, and the run stops at the very next step, near t = 0.1.
     let mut sys = decay();
     let cancel = Arc::new(AtomicBool::new(false));
-    let opts = Options { solver: SolverKind::Rk4, max_step: Some(1e-4), cancel: Some(cancel.clone()), ..Options::default() };
+    let opts = Options {
+        solver: SolverKind::Rk4,
+        max_step: Some(1e-4),
+        cancel: Some(cancel.clone()),
+        ..Options::default()
+    };
     let mut calls = 0;
     let trace = simulate(&mut sys, &opts, &mut |_| {
         calls += 1;
@@ -89,7 +112,10 @@ fn cancel_flag_is_checked_every_step() {
 #[test]
 fn zero_timeout_stops_before_the_first_step() {
     let mut sys = decay();
-    let opts = Options { timeout: Some(Duration::ZERO), ..Options::default() };
+    let opts = Options {
+        timeout: Some(Duration::ZERO),
+        ..Options::default()
+    };
     let trace = simulate(&mut sys, &opts, &mut |_| {});
     assert_eq!(trace.status, Err(SimError::Timeout { t: 0.0 }));
     assert_eq!(trace.len(), 1, "the initial row is kept");

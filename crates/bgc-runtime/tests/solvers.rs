@@ -13,15 +13,28 @@ fn exponential_decay_matches_exp_for_every_solver() {
     let k = 2.0;
     for solver in ALL_SOLVERS {
         for with_jacobian in [true, false] {
-            let mut sys = Linear::new(DMatrix::from_element(1, 1, -k), vec![0.0], vec![1.0], with_jacobian);
+            let mut sys = Linear::new(
+                DMatrix::from_element(1, 1, -k),
+                vec![0.0],
+                vec![1.0],
+                with_jacobian,
+            );
             // Rosenbrock 2(3) propagates its 2nd-order solution and controls the error per
             // step, so ~3500 local errors of 5e-12 add up to 1.8e-8 at rtol 1e-10: it gets
             // a tenfold tighter rtol to meet the same 1e-8 bound.
-            let rtol = if solver == SolverKind::Rosenbrock23 { 1e-11 } else { 1e-10 };
+            let rtol = if solver == SolverKind::Rosenbrock23 {
+                1e-11
+            } else {
+                1e-10
+            };
             let trace = simulate(&mut sys, &options(solver, 2.0, rtol, 1e-12), &mut |_| {});
             assert_eq!(trace.status, Ok(()), "{solver:?}");
             assert!(trace.len() > 2);
-            assert_eq!(*trace.t.last().unwrap(), 2.0, "{solver:?} ends exactly at t_end");
+            assert_eq!(
+                *trace.t.last().unwrap(),
+                2.0,
+                "{solver:?} ends exactly at t_end"
+            );
             for (i, &t) in trace.t.iter().enumerate() {
                 let exact = (-k * t).exp();
                 let err = (trace.row(i)[0] - exact).abs();
@@ -33,13 +46,28 @@ fn exponential_decay_matches_exp_for_every_solver() {
 
 #[test]
 fn grid_output_lands_on_exact_multiples_and_t_end() {
-    let mut sys = Linear::new(DMatrix::from_element(1, 1, -1.0), vec![0.0], vec![1.0], false);
-    let opts = Options { t_end: 1.05, interval: Some(0.1), rtol: 1e-10, atol: 1e-12, ..Options::default() };
+    let mut sys = Linear::new(
+        DMatrix::from_element(1, 1, -1.0),
+        vec![0.0],
+        vec![1.0],
+        false,
+    );
+    let opts = Options {
+        t_end: 1.05,
+        interval: Some(0.1),
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..Options::default()
+    };
     let trace = simulate(&mut sys, &opts, &mut |_| {});
     assert_eq!(trace.len(), 12, "0, 0.1, …, 1.0 and 1.05");
     for k in 0..11 {
         assert_eq!(trace.t[k], k as f64 * 0.1);
-        assert!((trace.row(k)[0] - (-trace.t[k]).exp()).abs() < 1e-9, "dense output at {}", trace.t[k]);
+        assert!(
+            (trace.row(k)[0] - (-trace.t[k]).exp()).abs() < 1e-9,
+            "dense output at {}",
+            trace.t[k]
+        );
     }
     assert_eq!(trace.t[11], 1.05);
 }
@@ -52,10 +80,22 @@ fn two_mass_matrix() -> DMatrix<f64> {
         4,
         4,
         &[
-            0.0, 1.0, 0.0, 0.0, //
-            -(k1 + k2) / m1, -(c1 + c2) / m1, k2 / m1, c2 / m1, //
-            0.0, 0.0, 0.0, 1.0, //
-            k2 / m2, c2 / m2, -k2 / m2, -c2 / m2,
+            0.0,
+            1.0,
+            0.0,
+            0.0, //
+            -(k1 + k2) / m1,
+            -(c1 + c2) / m1,
+            k2 / m1,
+            c2 / m1, //
+            0.0,
+            0.0,
+            0.0,
+            1.0, //
+            k2 / m2,
+            c2 / m2,
+            -k2 / m2,
+            -c2 / m2,
         ],
     )
 }
@@ -66,7 +106,10 @@ fn two_dof_mass_spring_damper_matches_matrix_exponential() {
     let x0 = DVector::from_vec(vec![1.0, 0.0, -0.5, 0.2]);
     for solver in [SolverKind::Dopri5, SolverKind::Radau5, SolverKind::Rk4] {
         let mut sys = Linear::new(a.clone(), vec![0.0; 4], x0.as_slice().to_vec(), true);
-        let opts = Options { interval: Some(0.25), ..options(solver, 5.0, 1e-11, 1e-13) };
+        let opts = Options {
+            interval: Some(0.25),
+            ..options(solver, 5.0, 1e-11, 1e-13)
+        };
         let trace = simulate(&mut sys, &opts, &mut |_| {});
         assert_eq!(trace.status, Ok(()));
         assert_eq!(trace.len(), 21);
@@ -74,7 +117,11 @@ fn two_dof_mass_spring_damper_matches_matrix_exponential() {
             let exact = (&a * trace.t[i]).exp() * &x0;
             for j in 0..4 {
                 let err = (trace.row(i)[j] - exact[j]).abs();
-                assert!(err < 1e-8, "{solver:?} state {j} at t = {}: error {err:e}", trace.t[i]);
+                assert!(
+                    err < 1e-8,
+                    "{solver:?} state {j} at t = {}: error {err:e}",
+                    trace.t[i]
+                );
             }
         }
     }
@@ -92,9 +139,17 @@ fn dc_motor_speed_matches_two_pole_step_response() {
     let omega_ss = k * v / (r * b + k * k);
     // ω(0) = ω'(0) = 0 and no zeros: ω = ω_ss (1 + (p2 e^{p1 t} − p1 e^{p2 t}) / (p1 − p2)).
     let omega = |t: f64| omega_ss * (1.0 + (p2 * (p1 * t).exp() - p1 * (p2 * t).exp()) / (p1 - p2));
-    for solver in [SolverKind::Dopri5, SolverKind::Rosenbrock23, SolverKind::Radau5, SolverKind::Auto] {
+    for solver in [
+        SolverKind::Dopri5,
+        SolverKind::Rosenbrock23,
+        SolverKind::Radau5,
+        SolverKind::Auto,
+    ] {
         let mut sys = Linear::new(a.clone(), vec![v / l, 0.0], vec![0.0, 0.0], true);
-        let opts = Options { interval: Some(0.1), ..options(solver, 3.0, 1e-9, 1e-12) };
+        let opts = Options {
+            interval: Some(0.1),
+            ..options(solver, 3.0, 1e-9, 1e-12)
+        };
         let trace = simulate(&mut sys, &opts, &mut |_| {});
         assert_eq!(trace.status, Ok(()));
         for &t in &[0.1, 0.3, 0.5, 1.0, 2.0, 3.0] {
@@ -132,10 +187,17 @@ fn stiff_steps(solver: SolverKind) -> (u64, f64, f64) {
 fn stiff_methods_need_far_fewer_steps_than_dopri5() {
     let (dopri, e0, e1) = stiff_steps(SolverKind::Dopri5);
     assert!(e0 < 1e-5 && e1 < 1e-5);
-    for solver in [SolverKind::Rosenbrock23, SolverKind::Radau5, SolverKind::Auto] {
+    for solver in [
+        SolverKind::Rosenbrock23,
+        SolverKind::Radau5,
+        SolverKind::Auto,
+    ] {
         let (steps, e0, e1) = stiff_steps(solver);
         eprintln!("stiff pair: {solver:?} {steps} steps vs Dopri5 {dopri}");
         assert!(e0 < 1e-5 && e1 < 1e-5, "{solver:?}: errors {e0:e}, {e1:e}");
-        assert!(steps * 10 < dopri, "{solver:?}: {steps} steps vs Dopri5's {dopri}");
+        assert!(
+            steps * 10 < dopri,
+            "{solver:?}: {steps} steps vs Dopri5's {dopri}"
+        );
     }
 }

@@ -23,7 +23,11 @@ use crate::trace::Trace;
 /// Integrate `sys` over `[opts.t0, opts.t_end]`. Failures end the run with
 /// `trace.status = Err(…)`, keeping the rows computed so far. `progress(t)` is called
 /// every 1000 accepted steps.
-pub fn simulate<S: System + ?Sized>(sys: &mut S, opts: &Options, progress: &mut dyn FnMut(f64)) -> Trace {
+pub fn simulate<S: System + ?Sized>(
+    sys: &mut S,
+    opts: &Options,
+    progress: &mut dyn FnMut(f64),
+) -> Trace {
     let started = Instant::now();
     let mut trace = Trace::new(sys.n_outputs());
     let mut run = Run::new(sys, opts, started);
@@ -67,7 +71,11 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
     fn new(sys: &'s mut S, opts: &'o Options, started: Instant) -> Run<'o, 's, S> {
         let n = sys.n_states();
         let span = opts.t_end - opts.t0;
-        let fixed_step = opts.max_step.or(opts.interval).filter(|h| *h > 0.0).unwrap_or(span / 1000.0);
+        let fixed_step = opts
+            .max_step
+            .or(opts.interval)
+            .filter(|h| *h > 0.0)
+            .unwrap_or(span / 1000.0);
         let model = Model::new(sys);
         let n_guards = model.n_guards();
         Run {
@@ -109,7 +117,11 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         stats.lu_decompositions = self.retired_lu + self.stepper.lu_decompositions();
         stats.events = self.events;
         // An episode still open when the run ends counts up to where it ended.
-        let open_episode = if self.model.sliding.is_some() { self.t - self.slide_started } else { 0.0 };
+        let open_episode = if self.model.sliding.is_some() {
+            self.t - self.slide_started
+        } else {
+            0.0
+        };
         stats.sliding_time = self.sliding_time + open_episode;
     }
 
@@ -117,7 +129,11 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         let (t0, t_end) = (self.opts.t0, self.opts.t_end);
         self.model.sys.initial_state(t0, &mut self.x);
         if let Some((state, value)) = solver::first_non_finite(&self.x) {
-            return Err(SimError::NonFiniteState { state, value, t: t0 });
+            return Err(SimError::NonFiniteState {
+                state,
+                value,
+                t: t0,
+            });
         }
         self.model.sys.init_modes(t0, &self.x);
         self.recorder.start(self.model.sys, trace, &self.x)?;
@@ -128,7 +144,10 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         self.restart()?;
         while self.t < t_end {
             self.check_limits()?;
-            let target = self.time_events.get(self.next_time_event).map_or(t_end, |e| e.0);
+            let target = self
+                .time_events
+                .get(self.next_time_event)
+                .map_or(t_end, |e| e.0);
             let mut h = self.h.min(self.tol.max_step);
             let landing = self.t + 1.01 * h >= target;
             if landing {
@@ -138,12 +157,14 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
                 return Err(self.underflow_error(h));
             }
             let (t, h_before) = (self.t, h);
-            let outcome = self.stepper.attempt(&mut self.model, t, &self.x, &self.f, h, &self.tol);
+            let outcome = self
+                .stepper
+                .attempt(&mut self.model, t, &self.x, &self.f, h, &self.tol);
             match outcome {
                 Attempt::Accepted { h_next } => {
                     let t_new = if landing { target } else { t + h };
                     self.accept(trace, t_new, h_next, landing && target < t_end)?;
-                    if self.steps % 1000 == 0 {
+                    if self.steps.is_multiple_of(1000) {
                         progress(self.t);
                     }
                 }
@@ -152,11 +173,21 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
                     self.last_cause = cause;
                     self.h = h_next;
                 }
-                Attempt::NonFinite { t: t_bad, state, value } => {
+                Attempt::NonFinite {
+                    t: t_bad,
+                    state,
+                    value,
+                } => {
                     self.rejected += 1;
                     let distance = t_bad - t;
-                    if distance <= 1e-9 * t.abs().max(1.0) || step_control::underflows(0.5 * distance, t) {
-                        return Err(SimError::NonFiniteDerivative { state, value, t: t_bad });
+                    if distance <= 1e-9 * t.abs().max(1.0)
+                        || step_control::underflows(0.5 * distance, t)
+                    {
+                        return Err(SimError::NonFiniteDerivative {
+                            state,
+                            value,
+                            t: t_bad,
+                        });
                     }
                     self.h = 0.5 * distance.min(h_before);
                 }
@@ -178,7 +209,10 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             return Err(SimError::Timeout { t });
         }
         if self.steps + self.rejected >= self.opts.max_steps {
-            return Err(SimError::MaxSteps { t, max_steps: self.opts.max_steps });
+            return Err(SimError::MaxSteps {
+                t,
+                max_steps: self.opts.max_steps,
+            });
         }
         Ok(())
     }
@@ -231,23 +265,47 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             _ if n == 0 => remaining,
             _ => {
                 let order = self.stepper.order();
-                let guess = step_control::initial_step(&mut self.model, t, &self.x, &self.f, order, &self.tol, remaining);
+                let guess = step_control::initial_step(
+                    &mut self.model,
+                    t,
+                    &self.x,
+                    &self.f,
+                    order,
+                    &self.tol,
+                    remaining,
+                );
                 // A state near zero with a tiny atol makes `hinit` guess steps near the
                 // underflow limit; start no smaller than 100 event-location widths.
-                guess.max(RESTART_STEP_FLOOR * t.abs().max(1.0)).min(remaining)
+                guess
+                    .max(RESTART_STEP_FLOOR * t.abs().max(1.0))
+                    .min(remaining)
             }
         };
         Ok(())
     }
 
-    fn accept(&mut self, trace: &mut Trace, t_new: f64, h_next: f64, on_time_event: bool) -> Result<(), SimError> {
+    fn accept(
+        &mut self,
+        trace: &mut Trace,
+        t_new: f64,
+        h_next: f64,
+        on_time_event: bool,
+    ) -> Result<(), SimError> {
         self.steps += 1;
         let t = self.t;
         if let Some((state, value)) = solver::first_non_finite(self.stepper.x_new()) {
-            return Err(SimError::NonFiniteState { state, value, t: t_new });
+            return Err(SimError::NonFiniteState {
+                state,
+                value,
+                t: t_new,
+            });
         }
         if let Some((state, value)) = solver::first_non_finite(self.stepper.f_new()) {
-            return Err(SimError::NonFiniteDerivative { state, value, t: t_new });
+            return Err(SimError::NonFiniteDerivative {
+                state,
+                value,
+                t: t_new,
+            });
         }
         let stepper = &self.stepper;
         let model = &mut self.model;
@@ -263,10 +321,22 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         if let Some(event) = located {
             let mut x_event = vec![0.0; self.x.len()];
             self.stepper.dense().eval(event.t, &mut x_event);
-            self.recorder.step(self.model.sys, trace, self.stepper.dense(), event.t, &x_event)?;
+            self.recorder.step(
+                self.model.sys,
+                trace,
+                self.stepper.dense(),
+                event.t,
+                &x_event,
+            )?;
             return self.state_event(trace, event.t, x_event, &event.crossings);
         }
-        self.recorder.step(self.model.sys, trace, self.stepper.dense(), t_new, self.stepper.x_new())?;
+        self.recorder.step(
+            self.model.sys,
+            trace,
+            self.stepper.dense(),
+            t_new,
+            self.stepper.x_new(),
+        )?;
         self.t = t_new;
         self.x.copy_from_slice(self.stepper.x_new());
         self.f.copy_from_slice(self.stepper.f_new());
@@ -276,7 +346,9 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         }
         if self.auto_pending {
             let attempts = self.steps + self.rejected;
-            if self.stepper.stiffness_detected() || (attempts >= 100 && 2 * self.rejected > attempts) {
+            if self.stepper.stiffness_detected()
+                || (attempts >= 100 && 2 * self.rejected > attempts)
+            {
                 self.auto_pending = false;
                 self.retired_lu += self.stepper.lu_decompositions();
                 self.stepper = solver::new_stepper(SolverKind::Radau5, self.x.len(), 0.0);

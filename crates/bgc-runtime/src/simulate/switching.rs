@@ -11,9 +11,16 @@ use crate::trace::{EventRecord, Trace};
 impl<S: System + ?Sized> Run<'_, '_, S> {
     /// A located state event at `t` with post-crossing state `x`. The pre-switch row
     /// has been recorded.
-    pub(super) fn state_event(&mut self, trace: &mut Trace, t: f64, mut x: Vec<f64>, crossings: &[Crossing]) -> Result<(), SimError> {
+    pub(super) fn state_event(
+        &mut self,
+        trace: &mut Trace,
+        t: f64,
+        mut x: Vec<f64>,
+        crossings: &[Crossing],
+    ) -> Result<(), SimError> {
         let n_roots = self.model.sys.n_roots();
-        let (model_crossings, exits): (Vec<Crossing>, Vec<Crossing>) = crossings.iter().partition(|c| c.root < n_roots);
+        let (model_crossings, exits): (Vec<Crossing>, Vec<Crossing>) =
+            crossings.iter().partition(|c| c.root < n_roots);
         if let Some(slide) = self.model.sliding {
             if let Some(exit) = exits.first() {
                 // α reached 0: only f⁻ remains, the motion leaves into g < 0; α reached 1:
@@ -86,17 +93,33 @@ impl<S: System + ?Sized> Run<'_, '_, S> {
 
     /// Guard `c.root` chatters at (t, x): slide on it if both fields point at the
     /// surface, else report the chattering.
-    fn enter_sliding(&mut self, t: f64, x: &[f64], c: Crossing, count: u64, window: f64) -> Result<(), SimError> {
+    fn enter_sliding(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        c: Crossing,
+        count: u64,
+        window: f64,
+    ) -> Result<(), SimError> {
         // After the switch the model is in the mode of the side the guard went to.
         let mode_now = self.model.sys.mode(c.root);
-        let slide = Slide { root: c.root, positive_mode: if c.rising { mode_now } else { !mode_now } };
+        let slide = Slide {
+            root: c.root,
+            positive_mode: if c.rising { mode_now } else { !mode_now },
+        };
         let n = x.len();
         let (mut f_pos, mut f_neg) = (vec![0.0; n], vec![0.0; n]);
         let mut g = vec![0.0; self.model.sys.n_roots()];
-        let (rate_pos, rate_neg) = sliding::side_rates(self.model.sys, slide, t, x, &mut f_pos, &mut f_neg, &mut g);
+        let (rate_pos, rate_neg) =
+            sliding::side_rates(self.model.sys, slide, t, x, &mut f_pos, &mut f_neg, &mut g);
         self.model.rhs_evals += 2;
         if !(rate_pos < 0.0 && rate_neg > 0.0) {
-            return Err(SimError::Chattering { root: c.root, t, count, window });
+            return Err(SimError::Chattering {
+                root: c.root,
+                t,
+                count,
+                window,
+            });
         }
         self.chatter.clear(c.root);
         self.model.sliding = Some(slide);
@@ -107,9 +130,16 @@ impl<S: System + ?Sized> Run<'_, '_, S> {
 
     fn leave_sliding(&mut self, trace: &mut Trace, slide: Slide, t: f64, to_positive: bool) {
         self.model.sliding = None;
-        self.monitor.excluded[slide.root] = self.time_events.iter().any(|(_, roots)| roots.contains(&slide.root));
+        self.monitor.excluded[slide.root] = self
+            .time_events
+            .iter()
+            .any(|(_, roots)| roots.contains(&slide.root));
         self.sliding_time += t - self.slide_started;
-        let mode = if to_positive { slide.positive_mode } else { !slide.positive_mode };
+        let mode = if to_positive {
+            slide.positive_mode
+        } else {
+            !slide.positive_mode
+        };
         self.model.sys.set_mode(slide.root, mode);
         self.record_event(trace, t, slide.root, to_positive);
     }

@@ -6,11 +6,25 @@ pub(crate) enum Dense {
     /// Hairer's DOPRI5 `contd5`: `r1 + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ) r5)))`.
     Dopri { coeffs: [Vec<f64>; 5] },
     /// Cubic Hermite through (x0, f0) and (x1, f1).
-    Hermite { x0: Vec<f64>, x1: Vec<f64>, f0: Vec<f64>, f1: Vec<f64> },
+    Hermite {
+        x0: Vec<f64>,
+        x1: Vec<f64>,
+        f0: Vec<f64>,
+        f1: Vec<f64>,
+    },
     /// Shampine–Reichelt ode23s: `x0 + h(θ(1−θ)/(1−2d) k1 + θ(θ−2d)/(1−2d) k2)`.
-    Rosenbrock { x0: Vec<f64>, k1: Vec<f64>, k2: Vec<f64>, d: f64 },
+    Rosenbrock {
+        x0: Vec<f64>,
+        k1: Vec<f64>,
+        k2: Vec<f64>,
+        d: f64,
+    },
     /// Radau IIA collocation polynomial through (0, 0), (c_i, Z_i) added to x0.
-    Collocation { x0: Vec<f64>, z: [Vec<f64>; 3], c: [f64; 3] },
+    Collocation {
+        x0: Vec<f64>,
+        z: [Vec<f64>; 3],
+        c: [f64; 3],
+    },
 }
 
 /// A step's interpolant with the interval it covers.
@@ -28,9 +42,12 @@ impl StepDense {
         let theta = if h == 0.0 { 1.0 } else { (t - self.t0) / h };
         let theta1 = 1.0 - theta;
         match &self.dense {
-            Dense::Dopri { coeffs: [r1, r2, r3, r4, r5] } => {
+            Dense::Dopri {
+                coeffs: [r1, r2, r3, r4, r5],
+            } => {
                 for i in 0..out.len() {
-                    out[i] = r1[i] + theta * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i])));
+                    out[i] = r1[i]
+                        + theta * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i])));
                 }
             }
             Dense::Hermite { x0, x1, f0, f1 } => {

@@ -11,9 +11,30 @@ const A: [[f64; 6]; 7] = [
     [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
     [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
     [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
-    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
-    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
 ];
 /// Difference between the 5th- and 4th-order weights (Hairer's E1…E7).
 const E: [f64; 7] = [
@@ -66,7 +87,9 @@ impl Dopri5 {
             dense: StepDense {
                 t0: 0.0,
                 h: 0.0,
-                dense: Dense::Dopri { coeffs: std::array::from_fn(|_| vec![0.0; n]) },
+                dense: Dense::Dopri {
+                    coeffs: std::array::from_fn(|_| vec![0.0; n]),
+                },
             },
             fac_old: 1e-4,
             last_rejected: false,
@@ -81,8 +104,17 @@ impl Dopri5 {
     /// (with fewer than 6 non-stiff steps in between) means the step is limited by
     /// stability, not accuracy.
     fn stiffness_test(&mut self, h: f64, stage6: &[f64]) {
-        let num: f64 = self.k[6].iter().zip(&self.k[5]).map(|(a, b)| (a - b).powi(2)).sum();
-        let den: f64 = self.x_new.iter().zip(stage6).map(|(a, b)| (a - b).powi(2)).sum();
+        let num: f64 = self.k[6]
+            .iter()
+            .zip(&self.k[5])
+            .map(|(a, b)| (a - b).powi(2))
+            .sum();
+        let den: f64 = self
+            .x_new
+            .iter()
+            .zip(stage6)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum();
         if den > 0.0 && h * (num / den).sqrt() > 3.25 {
             self.nonstiff_count = 0;
             self.stiff_count += 1;
@@ -108,7 +140,15 @@ impl Stepper for Dopri5 {
         self.last_rejected = false;
     }
 
-    fn attempt(&mut self, field: &mut dyn Field, t: f64, x: &[f64], f0: &[f64], h: f64, tol: &Tolerance) -> Attempt {
+    fn attempt(
+        &mut self,
+        field: &mut dyn Field,
+        t: f64,
+        x: &[f64],
+        f0: &[f64],
+        h: f64,
+        tol: &Tolerance,
+    ) -> Attempt {
         let n = x.len();
         self.k[0].copy_from_slice(f0);
         let mut stage6 = vec![0.0; n];
@@ -126,7 +166,11 @@ impl Stepper for Dopri5 {
             field.rhs(t + C[s] * h, &self.stage, &mut self.k[s]);
             if let Some((state, value)) = first_non_finite(&self.k[s]) {
                 self.last_rejected = true;
-                return Attempt::NonFinite { t: t + C[s] * h, state, value };
+                return Attempt::NonFinite {
+                    t: t + C[s] * h,
+                    state,
+                    value,
+                };
             }
         }
         // Stage 7 is evaluated at the 5th-order solution (FSAL).
@@ -142,7 +186,8 @@ impl Stepper for Dopri5 {
         let expo = 0.2 - BETA * 0.75;
         let fac11 = err.powf(expo);
         if err <= 1.0 {
-            let fac = (fac11 / self.fac_old.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+            let fac =
+                (fac11 / self.fac_old.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
             let mut h_next = h / fac;
             if self.last_rejected {
                 h_next = h_next.min(h);
@@ -156,8 +201,15 @@ impl Stepper for Dopri5 {
             Attempt::Accepted { h_next }
         } else {
             self.last_rejected = true;
-            let h_next = if err.is_finite() { h / (fac11 / SAFETY).min(1.0 / FAC_MIN) } else { h * 0.1 };
-            Attempt::Rejected { h_next, cause: RejectCause::Error }
+            let h_next = if err.is_finite() {
+                h / (fac11 / SAFETY).min(1.0 / FAC_MIN)
+            } else {
+                h * 0.1
+            };
+            Attempt::Rejected {
+                h_next,
+                cause: RejectCause::Error,
+            }
         }
     }
 

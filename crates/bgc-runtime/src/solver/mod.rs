@@ -1,6 +1,9 @@
 //! The integration methods behind one interface: attempt a step from (t, x) with
 //! f(t, x) known, and on acceptance expose the new state, its derivative and the dense
 //! output of the step.
+// The kernels combine several parallel arrays per component; index loops say that
+// more plainly than zipped iterators.
+#![allow(clippy::needless_range_loop)]
 
 mod dense;
 mod dopri5;
@@ -29,10 +32,19 @@ pub(crate) enum RejectCause {
 /// The outcome of one step attempt.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Attempt {
-    Accepted { h_next: f64 },
-    Rejected { h_next: f64, cause: RejectCause },
+    Accepted {
+        h_next: f64,
+    },
+    Rejected {
+        h_next: f64,
+        cause: RejectCause,
+    },
     /// A stage derivative was NaN or infinite at time `t`.
-    NonFinite { t: f64, state: usize, value: f64 },
+    NonFinite {
+        t: f64,
+        state: usize,
+        value: f64,
+    },
 }
 
 /// One integration method.
@@ -42,7 +54,15 @@ pub(crate) trait Stepper {
     /// Forget the history (FSAL, controller memory) after a discontinuity.
     fn reset(&mut self);
     /// Try a step of size `h` from (t, x), where `f0` = f(t, x).
-    fn attempt(&mut self, field: &mut dyn Field, t: f64, x: &[f64], f0: &[f64], h: f64, tol: &Tolerance) -> Attempt;
+    fn attempt(
+        &mut self,
+        field: &mut dyn Field,
+        t: f64,
+        x: &[f64],
+        f0: &[f64],
+        h: f64,
+        tol: &Tolerance,
+    ) -> Attempt;
     /// After `Accepted`: the new state.
     fn x_new(&self) -> &[f64];
     /// After `Accepted`: f at the new state.
@@ -75,5 +95,8 @@ pub(crate) fn new_stepper(kind: SolverKind, n: usize, fixed_step: f64) -> Box<dy
 
 /// The first non-finite entry of `values`, if any.
 pub(crate) fn first_non_finite(values: &[f64]) -> Option<(usize, f64)> {
-    values.iter().position(|v| !v.is_finite()).map(|i| (i, values[i]))
+    values
+        .iter()
+        .position(|v| !v.is_finite())
+        .map(|i| (i, values[i]))
 }

@@ -33,12 +33,24 @@ impl Radau5 {
         let c = [(4.0 - s6) / 10.0, (4.0 + s6) / 10.0, 1.0];
         Radau5 {
             a: [
-                [(88.0 - 7.0 * s6) / 360.0, (296.0 - 169.0 * s6) / 1800.0, (-2.0 + 3.0 * s6) / 225.0],
-                [(296.0 + 169.0 * s6) / 1800.0, (88.0 + 7.0 * s6) / 360.0, (-2.0 - 3.0 * s6) / 225.0],
+                [
+                    (88.0 - 7.0 * s6) / 360.0,
+                    (296.0 - 169.0 * s6) / 1800.0,
+                    (-2.0 + 3.0 * s6) / 225.0,
+                ],
+                [
+                    (296.0 + 169.0 * s6) / 1800.0,
+                    (88.0 + 7.0 * s6) / 360.0,
+                    (-2.0 - 3.0 * s6) / 225.0,
+                ],
                 [(16.0 - s6) / 36.0, (16.0 + s6) / 36.0, 1.0 / 9.0],
             ],
             c,
-            dd: [-(13.0 + 7.0 * s6) / 3.0, (-13.0 + 7.0 * s6) / 3.0, -1.0 / 3.0],
+            dd: [
+                -(13.0 + 7.0 * s6) / 3.0,
+                (-13.0 + 7.0 * s6) / 3.0,
+                -1.0 / 3.0,
+            ],
             gamma,
             jac: DMatrix::zeros(n, n),
             jac_at: None,
@@ -47,7 +59,11 @@ impl Radau5 {
             dense: StepDense {
                 t0: 0.0,
                 h: 0.0,
-                dense: Dense::Collocation { x0: vec![0.0; n], z: std::array::from_fn(|_| vec![0.0; n]), c },
+                dense: Dense::Collocation {
+                    x0: vec![0.0; n],
+                    z: std::array::from_fn(|_| vec![0.0; n]),
+                    c,
+                },
             },
             first: true,
             last_rejected: false,
@@ -79,7 +95,10 @@ impl Radau5 {
         self.lu_count += 1;
         let lu = m.lu();
         if !lu.is_invertible() {
-            return Err(Attempt::Rejected { h_next: h * 0.5, cause: RejectCause::Singular });
+            return Err(Attempt::Rejected {
+                h_next: h * 0.5,
+                cause: RejectCause::Singular,
+            });
         }
         let mut z = vec![0.0; 3 * n];
         let mut f = vec![0.0; 3 * n];
@@ -92,7 +111,11 @@ impl Radau5 {
                 }
                 field.rhs(t + self.c[s] * h, &stage, &mut f[s * n..(s + 1) * n]);
                 if let Some((state, value)) = first_non_finite(&f[s * n..(s + 1) * n]) {
-                    return Err(Attempt::NonFinite { t: t + self.c[s] * h, state, value });
+                    return Err(Attempt::NonFinite {
+                        t: t + self.c[s] * h,
+                        state,
+                        value,
+                    });
                 }
             }
             let mut residual = DVector::zeros(3 * n);
@@ -103,12 +126,17 @@ impl Radau5 {
                 }
             }
             let Some(delta) = lu.solve(&residual) else {
-                return Err(Attempt::Rejected { h_next: h * 0.5, cause: RejectCause::Singular });
+                return Err(Attempt::Rejected {
+                    h_next: h * 0.5,
+                    cause: RejectCause::Singular,
+                });
             };
             for (zi, di) in z.iter_mut().zip(delta.iter()) {
                 *zi += di;
             }
-            let norm = (0..3).map(|s| tol.norm(&delta.as_slice()[s * n..(s + 1) * n], x, x)).fold(0.0, f64::max);
+            let norm = (0..3)
+                .map(|s| tol.norm(&delta.as_slice()[s * n..(s + 1) * n], x, x))
+                .fold(0.0, f64::max);
             if !norm.is_finite() {
                 break;
             }
@@ -128,18 +156,34 @@ impl Radau5 {
             }
             previous_norm = Some(norm);
         }
-        Err(Attempt::Rejected { h_next: h * 0.5, cause: RejectCause::Newton })
+        Err(Attempt::Rejected {
+            h_next: h * 0.5,
+            cause: RejectCause::Newton,
+        })
     }
 
     /// Hairer's estimate: ((γ/h) I − J)⁻¹ (f0 + Σ dd_i Z_i / h), refined once by
     /// another solve when it is large at a first or post-rejection step.
-    fn error_estimate(&mut self, field: &mut dyn Field, t: f64, x: &[f64], f0: &[f64], z: &[f64], h: f64, tol: &Tolerance) -> f64 {
+    fn error_estimate(
+        &mut self,
+        field: &mut dyn Field,
+        (t, h): (f64, f64),
+        x: &[f64],
+        f0: &[f64],
+        z: &[f64],
+        tol: &Tolerance,
+    ) -> f64 {
         let n = x.len();
         let e1 = DMatrix::identity(n, n) * (self.gamma / h) - &self.jac;
         self.lu_count += 1;
         let lu = e1.lu();
-        let f2: Vec<f64> = (0..n).map(|i| (0..3).map(|s| self.dd[s] * z[s * n + i]).sum::<f64>() / h).collect();
-        let solve = |v: Vec<f64>| lu.solve(&DVector::from_vec(v)).map(|s| s.as_slice().to_vec());
+        let f2: Vec<f64> = (0..n)
+            .map(|i| (0..3).map(|s| self.dd[s] * z[s * n + i]).sum::<f64>() / h)
+            .collect();
+        let solve = |v: Vec<f64>| {
+            lu.solve(&DVector::from_vec(v))
+                .map(|s| s.as_slice().to_vec())
+        };
         let Some(cont) = solve((0..n).map(|i| f0[i] + f2[i]).collect()) else {
             return f64::INFINITY;
         };
@@ -168,7 +212,15 @@ impl Stepper for Radau5 {
         self.last_rejected = false;
     }
 
-    fn attempt(&mut self, field: &mut dyn Field, t: f64, x: &[f64], f0: &[f64], h: f64, tol: &Tolerance) -> Attempt {
+    fn attempt(
+        &mut self,
+        field: &mut dyn Field,
+        t: f64,
+        x: &[f64],
+        f0: &[f64],
+        h: f64,
+        tol: &Tolerance,
+    ) -> Attempt {
         let n = x.len();
         if self.jac_at != Some(t) {
             field.jacobian(t, x, f0, &mut self.jac);
@@ -184,23 +236,46 @@ impl Stepper for Radau5 {
         for i in 0..n {
             self.x_new[i] = x[i] + z[2 * n + i];
         }
-        let err = self.error_estimate(field, t, x, f0, &z, h, tol);
-        let fac = if err.is_finite() { (0.9 * err.powf(-0.25)).clamp(0.2, 4.0) } else { 0.1 };
+        let err = self.error_estimate(field, (t, h), x, f0, &z, tol);
+        let fac = if err.is_finite() {
+            (0.9 * err.powf(-0.25)).clamp(0.2, 4.0)
+        } else {
+            0.1
+        };
         if err <= 1.0 {
             field.rhs(t + h, &self.x_new, &mut self.f_new);
             if let Some((state, value)) = first_non_finite(&self.f_new) {
-                return Attempt::NonFinite { t: t + h, state, value };
+                return Attempt::NonFinite {
+                    t: t + h,
+                    state,
+                    value,
+                };
             }
-            let h_next = if self.last_rejected { h * fac.min(1.0) } else { h * fac };
+            let h_next = if self.last_rejected {
+                h * fac.min(1.0)
+            } else {
+                h * fac
+            };
             let stages = std::array::from_fn(|s| z[s * n..(s + 1) * n].to_vec());
-            self.dense = StepDense { t0: t, h, dense: Dense::Collocation { x0: x.to_vec(), z: stages, c: self.c } };
+            self.dense = StepDense {
+                t0: t,
+                h,
+                dense: Dense::Collocation {
+                    x0: x.to_vec(),
+                    z: stages,
+                    c: self.c,
+                },
+            };
             self.first = false;
             self.last_rejected = false;
             self.jac_at = None;
             Attempt::Accepted { h_next }
         } else {
             self.last_rejected = true;
-            Attempt::Rejected { h_next: h * fac.min(0.5), cause: RejectCause::Error }
+            Attempt::Rejected {
+                h_next: h * fac.min(0.5),
+                cause: RejectCause::Error,
+            }
         }
     }
 

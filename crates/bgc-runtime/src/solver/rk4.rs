@@ -22,7 +22,12 @@ impl Rk4 {
             dense: StepDense {
                 t0: 0.0,
                 h: 0.0,
-                dense: Dense::Hermite { x0: vec![0.0; n], x1: vec![0.0; n], f0: vec![0.0; n], f1: vec![0.0; n] },
+                dense: Dense::Hermite {
+                    x0: vec![0.0; n],
+                    x1: vec![0.0; n],
+                    f0: vec![0.0; n],
+                    f1: vec![0.0; n],
+                },
             },
         }
     }
@@ -35,7 +40,15 @@ impl Stepper for Rk4 {
 
     fn reset(&mut self) {}
 
-    fn attempt(&mut self, field: &mut dyn Field, t: f64, x: &[f64], f0: &[f64], h: f64, _tol: &Tolerance) -> Attempt {
+    fn attempt(
+        &mut self,
+        field: &mut dyn Field,
+        t: f64,
+        x: &[f64],
+        f0: &[f64],
+        h: f64,
+        _tol: &Tolerance,
+    ) -> Attempt {
         let n = x.len();
         let mut k2 = vec![0.0; n];
         let mut k3 = vec![0.0; n];
@@ -52,7 +65,11 @@ impl Stepper for Rk4 {
         field.rhs(t + h, &stage, &mut k4);
         for (k, tk) in [(&k2, t + 0.5 * h), (&k3, t + 0.5 * h), (&k4, t + h)] {
             if let Some((state, value)) = first_non_finite(k) {
-                return Attempt::NonFinite { t: tk, state, value };
+                return Attempt::NonFinite {
+                    t: tk,
+                    state,
+                    value,
+                };
             }
         }
         for i in 0..n {
@@ -62,7 +79,12 @@ impl Stepper for Rk4 {
         self.dense = StepDense {
             t0: t,
             h,
-            dense: Dense::Hermite { x0: x.to_vec(), x1: self.x_new.clone(), f0: f0.to_vec(), f1: self.f_new.clone() },
+            dense: Dense::Hermite {
+                x0: x.to_vec(),
+                x1: self.x_new.clone(),
+                f0: f0.to_vec(),
+                f1: self.f_new.clone(),
+            },
         };
         Attempt::Accepted { h_next: self.step }
     }

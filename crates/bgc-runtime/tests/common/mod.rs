@@ -5,8 +5,13 @@ use bgc_runtime::{Crossing, Options, SolverKind, System};
 use nalgebra::DMatrix;
 
 /// Every solver, each with the options it needs for tight accuracy.
-pub const ALL_SOLVERS: [SolverKind; 5] =
-    [SolverKind::Dopri5, SolverKind::Rosenbrock23, SolverKind::Radau5, SolverKind::Rk4, SolverKind::Auto];
+pub const ALL_SOLVERS: [SolverKind; 5] = [
+    SolverKind::Dopri5,
+    SolverKind::Rosenbrock23,
+    SolverKind::Radau5,
+    SolverKind::Rk4,
+    SolverKind::Auto,
+];
 
 pub fn options(solver: SolverKind, t_end: f64, rtol: f64, atol: f64) -> Options {
     Options {
@@ -32,7 +37,11 @@ pub struct Linear {
 impl Linear {
     pub fn new(a: DMatrix<f64>, b: Vec<f64>, x0: Vec<f64>, with_jacobian: bool) -> Linear {
         let n = a.nrows();
-        let pattern = with_jacobian.then(|| (0..n as u32).flat_map(|i| (0..n as u32).map(move |j| (i, j))).collect());
+        let pattern = with_jacobian.then(|| {
+            (0..n as u32)
+                .flat_map(|i| (0..n as u32).map(move |j| (i, j)))
+                .collect()
+        });
         Linear { a, b, x0, pattern }
     }
 }
@@ -53,8 +62,8 @@ impl System for Linear {
     fn init_modes(&mut self, _t: f64, _x: &[f64]) {}
     fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
         let n = x.len();
-        for i in 0..n {
-            dx[i] = self.b[i] + (0..n).map(|j| self.a[(i, j)] * x[j]).sum::<f64>();
+        for (i, d) in dx.iter_mut().enumerate() {
+            *d = self.b[i] + (0..n).map(|j| self.a[(i, j)] * x[j]).sum::<f64>();
         }
     }
     fn jacobian_pattern(&self) -> Option<&[(u32, u32)]> {
