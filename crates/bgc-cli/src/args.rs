@@ -5,7 +5,11 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 #[derive(Debug, Parser)]
-#[command(name = "bgc", version, about = "Compile and simulate .bg bond-graph models")]
+#[command(
+    name = "bgc",
+    version,
+    about = "Compile and simulate .bg bond-graph models"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -157,13 +161,22 @@ pub struct SweepArgs {
 }
 
 fn parse_number(text: &str) -> Result<f64, String> {
-    let value: f64 = text.trim().parse().map_err(|_| format!("`{text}` is not a number"))?;
-    if value.is_finite() { Ok(value) } else { Err(format!("`{text}` is not a finite number")) }
+    let value: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number"))?;
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(format!("`{text}` is not a finite number"))
+    }
 }
 
 /// `name=value` → `(name, value)`.
 pub fn parse_override(text: &str) -> Result<(String, f64), String> {
-    let (name, value) = text.split_once('=').ok_or_else(|| format!("expected NAME=VALUE, got `{text}`"))?;
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("expected NAME=VALUE, got `{text}`"))?;
     let name = name.trim();
     if name.is_empty() {
         return Err(format!("missing parameter name in `{text}`"));
@@ -173,12 +186,17 @@ pub fn parse_override(text: &str) -> Result<(String, f64), String> {
 
 /// `name=v1,v2,…` → `(name, [v1, v2, …])`.
 pub fn parse_axis(text: &str) -> Result<(String, Vec<f64>), String> {
-    let (name, values) = text.split_once('=').ok_or_else(|| format!("expected NAME=V1,V2,…, got `{text}`"))?;
+    let (name, values) = text
+        .split_once('=')
+        .ok_or_else(|| format!("expected NAME=V1,V2,…, got `{text}`"))?;
     let name = name.trim();
     if name.is_empty() {
         return Err(format!("missing parameter name in `{text}`"));
     }
-    let values = values.split(',').map(parse_number).collect::<Result<Vec<_>, _>>()?;
+    let values = values
+        .split(',')
+        .map(parse_number)
+        .collect::<Result<Vec<_>, _>>()?;
     Ok((name.to_string(), values))
 }
 
@@ -192,17 +210,25 @@ mod tests {
         assert!(parse_override("ms").is_err());
         assert!(parse_override("=3").is_err());
         assert!(parse_override("k=abc").is_err());
-        assert_eq!(parse_axis("k=1e4, 2e4,4e4"), Ok(("k".to_string(), vec![1e4, 2e4, 4e4])));
+        assert_eq!(
+            parse_axis("k=1e4, 2e4,4e4"),
+            Ok(("k".to_string(), vec![1e4, 2e4, 4e4]))
+        );
         assert!(parse_axis("k=1,,2").is_err());
     }
 
     #[test]
     fn plot_flag_takes_an_optional_path() {
         let cli = Cli::try_parse_from(["bgc", "sim", "m.bg", "--plot"]).unwrap();
-        let Command::Sim(sim) = cli.command else { panic!() };
+        let Command::Sim(sim) = cli.command else {
+            panic!()
+        };
         assert_eq!(sim.plot, Some(None));
-        let cli = Cli::try_parse_from(["bgc", "sim", "m.bg", "--plot", "x.svg", "--param", "a=2"]).unwrap();
-        let Command::Sim(sim) = cli.command else { panic!() };
+        let cli = Cli::try_parse_from(["bgc", "sim", "m.bg", "--plot", "x.svg", "--param", "a=2"])
+            .unwrap();
+        let Command::Sim(sim) = cli.command else {
+            panic!()
+        };
         assert_eq!(sim.plot, Some(Some(PathBuf::from("x.svg"))));
         assert_eq!(sim.params, vec![("a".to_string(), 2.0)]);
     }

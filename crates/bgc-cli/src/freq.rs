@@ -54,7 +54,15 @@ fn step_for(v: f64) -> f64 {
 }
 
 pub fn linearize(point: Point<'_>) -> Linear {
-    let Point { t, x, nominal, plus, minus, du, output } = point;
+    let Point {
+        t,
+        x,
+        nominal,
+        plus,
+        minus,
+        du,
+        output,
+    } = point;
     let n = x.len();
     let m = nominal.n_outputs();
     for sys in [&mut *nominal, &mut *plus, &mut *minus] {
@@ -94,7 +102,9 @@ pub fn log_grid(w0: f64, w1: f64, n: usize) -> Vec<f64> {
         return vec![w0];
     }
     let (l0, l1) = (w0.ln(), w1.ln());
-    (0..n).map(|i| (l0 + (l1 - l0) * i as f64 / (n - 1) as f64).exp()).collect()
+    (0..n)
+        .map(|i| (l0 + (l1 - l0) * i as f64 / (n - 1) as f64).exp())
+        .collect()
 }
 
 impl Linear {
@@ -122,7 +132,11 @@ impl Linear {
                 // Keep the phase continuous: pick the branch nearest the previous point.
                 phase += 360.0 * ((prev.phase_deg - phase) / 360.0).round();
             }
-            out.push(Response { w, magnitude: h.norm(), phase_deg: phase });
+            out.push(Response {
+                w,
+                magnitude: h.norm(),
+                phase_deg: phase,
+            });
         }
         out
     }
@@ -137,10 +151,18 @@ impl Linear {
             .iter()
             .map(|&value| {
                 let wn = value.norm();
-                Pole { value, natural_frequency: wn, damping: if wn > 0.0 { -value.re / wn } else { 1.0 } }
+                Pole {
+                    value,
+                    natural_frequency: wn,
+                    damping: if wn > 0.0 { -value.re / wn } else { 1.0 },
+                }
             })
             .collect();
-        poles.sort_by(|p, q| p.natural_frequency.total_cmp(&q.natural_frequency).then(p.value.im.total_cmp(&q.value.im)));
+        poles.sort_by(|p, q| {
+            p.natural_frequency
+                .total_cmp(&q.natural_frequency)
+                .then(p.value.im.total_cmp(&q.value.im))
+        });
         poles
     }
 }
@@ -194,7 +216,12 @@ mod tests {
     }
 
     fn oscillator_linear(output: usize) -> Linear {
-        let make = |u| Oscillator { m: 2.0, c: 0.8, k: 50.0, u };
+        let make = |u| Oscillator {
+            m: 2.0,
+            c: 0.8,
+            k: 50.0,
+            u,
+        };
         let (mut nominal, mut plus, mut minus) = (make(0.0), make(1e-3), make(-1e-3));
         linearize(Point {
             t: 0.0,
@@ -214,7 +241,11 @@ mod tests {
         let expected = [[-0.4, -50.0], [0.5, 0.0]];
         for (i, row) in expected.iter().enumerate() {
             for (j, &v) in row.iter().enumerate() {
-                assert!((lin.a[(i, j)] - v).abs() < 1e-6, "A[{i}][{j}] = {}", lin.a[(i, j)]);
+                assert!(
+                    (lin.a[(i, j)] - v).abs() < 1e-6,
+                    "A[{i}][{j}] = {}",
+                    lin.a[(i, j)]
+                );
             }
         }
         assert!((lin.b[0] - 1.0).abs() < 1e-9 && lin.b[1].abs() < 1e-9);
@@ -229,9 +260,18 @@ mod tests {
         for r in lin.response(&log_grid(0.1, 100.0, 31)) {
             let den = Complex::new(50.0 - 2.0 * r.w * r.w, 0.8 * r.w);
             let exact = Complex::new(1.0, 0.0) / den;
-            assert!((r.magnitude - exact.norm()).abs() < 1e-6 * exact.norm(), "w = {}", r.w);
+            assert!(
+                (r.magnitude - exact.norm()).abs() < 1e-6 * exact.norm(),
+                "w = {}",
+                r.w
+            );
             let phase = exact.arg().to_degrees();
-            assert!((r.phase_deg - phase).abs() < 1e-4, "w = {}: {} vs {phase}", r.w, r.phase_deg);
+            assert!(
+                (r.phase_deg - phase).abs() < 1e-4,
+                "w = {}: {} vs {phase}",
+                r.w,
+                r.phase_deg
+            );
         }
         // At resonance-free DC the gain is 1/k.
         assert!((lin.transfer(1e-9).unwrap().norm() - 1.0 / 50.0).abs() < 1e-9);

@@ -4,8 +4,11 @@
 //! CSV, JSON and plots; the compiler and the runtime reach the outside through it.
 
 pub mod args;
+pub mod error;
 pub mod freq;
 pub mod output;
 pub mod plot;
+pub mod progress;
 pub mod render;
+pub mod run;
 pub mod world;

@@ -1,0 +1,79 @@
+//! `bgc doc FILE`: the items a library file offers, with their doc comments.
+
+use std::fmt::Write as _;
+
+use bgc_compiler::frontend::{self, ItemDoc, ItemKind, SignalDoc};
+
+use crate::args::ModelArgs;
+use crate::commands::write_text;
+use crate::error::CliError;
+use crate::pipeline::Session;
+
+pub fn run(args: &ModelArgs) -> Result<(), CliError> {
+    let mut session = Session::open(args)?;
+    let (items, diags) = frontend::library_items(&mut session.world, session.main);
+    session.diags.extend(diags);
+    session.report()?;
+    let text: String = items.iter().map(format_item).collect::<Vec<_>>().join("\n");
+    write_text(None, &text)
+}
+
+/// One item as a short reference entry: a heading, the doc, then its interface.
+pub fn format_item(item: &ItemDoc) -> String {
+    let mut out = String::new();
+    let _ = match item.kind {
+        ItemKind::Function => writeln!(out, "fn {}({})", item.name, item.fn_params.join(", ")),
+        ItemKind::Capsule => writeln!(out, "capsule {}", item.name),
+        ItemKind::Model => writeln!(out, "model {}", item.name),
+    };
+    if let Some(doc) = &item.doc {
+        for line in doc.lines() {
+            let _ = writeln!(out, "    {}", line.trim_end());
+        }
+    }
+    if !item.ports.is_empty() {
+        let ports: Vec<String> = item
+            .ports
+            .iter()
+            .map(|p| match p.enters {
+                Some(true) => format!("{} (in)", p.name),
+                Some(false) => format!("{} (out)", p.name),
+                None => p.name.clone(),
+            })
+            .collect();
+        let _ = writeln!(out, "  ports: {}", ports.join(", "));
+    }
+    for p in &item.params {
+        let mut line = format!("  param {}", p.name);
+        if let Some(default) = &p.default {
+            let _ = write!(line, " = {default}");
+        }
+        if let Some(unit) = &p.unit {
+            let _ = write!(line, " [{unit}]");
+        }
+        if let Some(doc) = &p.doc {
+            let _ = write!(line, "  // {}", first_line(doc));
+        }
+        let _ = writeln!(out, "{line}");
+    }
+    signals(&mut out, "input", &item.inputs);
+    signals(&mut out, "output", &item.outputs);
+    out
+}
+
+fn signals(out: &mut String, word: &str, list: &[SignalDoc]) {
+    for s in list {
+        let mut line = format!("  {word} {}", s.name);
+        if let Some(value) = &s.value {
+            let _ = write!(line, " = {value}");
+        }
+        if let Some(doc) = &s.doc {
+            let _ = write!(line, "  // {}", first_line(doc));
+        }
+        let _ = writeln!(out, "{line}");
+    }
+}
+
+fn first_line(doc: &str) -> &str {
+    doc.lines().next().unwrap_or("").trim()
+}

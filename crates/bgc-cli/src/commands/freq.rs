@@ -1,0 +1,216 @@
+//! `bgc freq FILE --input SOURCE --output NAME …`: the linearized frequency response
+//! from the value a source element imposes to an output, around the initial state.
+//!
+//! The source is perturbed through a hidden parameter: before causality the CLI adds
+//! `__bgc_freq_input` (value 0) to the source's law (`e = φ` becomes
+//! `e = φ + __bgc_freq_input`), so any source law works, constant or not. `--input` may
+//! also name an overridable parameter, which is then perturbed directly.
+
+use std::fmt::Write as _;
+
+use bgc_compiler::graph::{BinOp, BondGraph, ElementKind, Expr, Param, ParamId, Var};
+use bgc_compiler::interp::Program;
+use bgc_compiler::ode;
+use bgc_runtime::System;
+
+use crate::args::FreqArgs;
+use crate::commands::{sim::plot_path, write_text};
+use crate::error::CliError;
+use crate::freq::{Linear, Point, Pole, Response, linearize, log_grid};
+use crate::output::fmt_number;
+use crate::pipeline::{Session, build_from};
+use crate::plot::{self, Panel};
+use crate::run::output_names;
+
+/// The hidden parameter added to the source's law.
+const HOOK: &str = "__bgc_freq_input";
+/// The input perturbation for central differences. The response is linear in it for
+/// linear models, and small against typical source values for the rest.
+const DU: f64 = 1e-4;
+
+pub fn run(args: &FreqArgs) -> Result<(), CliError> {
+    if !(args.from > 0.0 && args.to > args.from && args.from.is_finite() && args.to.is_finite()) {
+        return Err(CliError::usage(format!(
+            "need 0 < --from < --to, got --from {} --to {}",
+            args.from, args.to
+        )));
+    }
+    if args.points == 0 {
+        return Err(CliError::usage("--points must be at least 1"));
+    }
+    let mut session = Session::open(&args.model)?;
+    let mut input_param = HOOK.to_string();
+    let built = build_from(&mut session, args.model.model.as_deref(), |graph| {
+        if let Some(param) = add_hook(graph, &args.input)? {
+            input_param = param;
+        }
+        Ok(())
+    });
+    session.report()?;
+    let (_graph, system) = built?.ok_or_else(CliError::reported)?;
+
+    let linear = linearize_system(&system, args, &input_param)?;
+    let grid = log_grid(args.from, args.to, args.points);
+    let response = linear.response(&grid);
+    eprint!("{}", describe_poles(&linear.poles()));
+    write_text(args.out.as_deref(), &csv(&response))?;
+    if let Some(plot_arg) = &args.plot {
+        let path = plot_path(plot_arg.as_deref(), args.out.as_deref(), &args.model.file);
+        let title = format!("{}: {} → {}", system.name, args.input, args.output);
+        plot::plot(&path, &title, &bode_panels(&response))
+            .map_err(|e| CliError::io("the plot", e))?;
+        eprintln!("plot written to {}", path.display());
+    }
+    Ok(())
+}
+
+/// Add the hidden input to the law of the source named `input`. `Ok(Some(name))`
+/// when `input` is instead an overridable parameter to perturb directly.
+fn add_hook(graph: &mut BondGraph, input: &str) -> Result<Option<String>, CliError> {
+    let Some(index) = graph.elements.iter().position(|e| e.name == input) else {
+        if graph
+            .params
+            .iter()
+            .any(|p| p.name == input && p.overridable)
+        {
+            return Ok(Some(input.to_string()));
+        }
+        let sources: Vec<&str> = graph
+            .elements
+            .iter()
+            .filter(|e| source_var(e.kind).is_some())
+            .map(|e| e.name.as_str())
+            .collect();
+        return Err(CliError::usage(format!(
+            "`{input}` is neither a source element nor a parameter of the model (sources: {})",
+            if sources.is_empty() {
+                "none".to_string()
+            } else {
+                sources.join(", ")
+            }
+        )));
+    };
+    let element = &graph.elements[index];
+    let Some(var) = source_var(element.kind) else {
+        return Err(CliError::usage(format!(
+            "`{input}` is a {} element; --input needs a source (Se, Sf, MSe, MSf)",
+            element.kind.as_str()
+        )));
+    };
+    let span = element.span;
+    let id = ParamId(u32::try_from(graph.params.len()).expect("fewer than 2^32 parameters"));
+    graph.params.push(Param {
+        name: HOOK.to_string(),
+        value: Expr::Const(0.0),
+        overridable: true,
+        doc: None,
+        span,
+    });
+    let element = &mut graph.elements[index];
+    let law = element.laws.iter_mut().find(|law| law.lhs == var);
+    match law {
+        Some(law) => {
+            let old = std::mem::replace(&mut law.rhs, Expr::Const(0.0));
+            law.rhs = Expr::Binary(BinOp::Add, Box::new(old), Box::new(Expr::Param(id)));
+            Ok(None)
+        }
+        None => Err(CliError::usage(format!(
+            "source `{input}` has no law for its imposed value"
+        ))),
+    }
+}
+
+/// The variable a source imposes.
+fn source_var(kind: ElementKind) -> Option<Var> {
+    match kind {
+        ElementKind::Se | ElementKind::MSe => Some(Var::E),
+        ElementKind::Sf | ElementKind::MSf => Some(Var::F),
+        _ => None,
+    }
+}
+
+fn linearize_system(
+    system: &ode::System,
+    args: &FreqArgs,
+    input: &str,
+) -> Result<Linear, CliError> {
+    let program = |du: f64| {
+        let mut overrides = args.params.clone();
+        let base = overrides
+            .iter()
+            .find(|(n, _)| n == input)
+            .map_or(0.0, |(_, v)| *v);
+        overrides.retain(|(n, _)| n != input);
+        overrides.push((input.to_string(), base + du));
+        Program::new(system, &overrides).map_err(|e| CliError::usage(e.to_string()))
+    };
+    let mut nominal = program(0.0)?;
+    let (mut plus, mut minus) = (program(DU)?, program(-DU)?);
+    let names = output_names(system, nominal.n_outputs());
+    let Some(output) = names.iter().position(|n| *n == args.output) else {
+        return Err(CliError::usage(format!(
+            "`{}` is not an output of the model (outputs: {})",
+            args.output,
+            names.join(", ")
+        )));
+    };
+    let t0 = system.experiment.start.unwrap_or(0.0);
+    let mut x0 = vec![0.0; nominal.n_states()];
+    nominal.initial_state(t0, &mut x0);
+    Ok(linearize(Point {
+        t: t0,
+        x: &x0,
+        nominal: &mut nominal,
+        plus: &mut plus,
+        minus: &mut minus,
+        du: DU,
+        output,
+    }))
+}
+
+fn csv(response: &[Response]) -> String {
+    let mut text = String::from("w,magnitude,phase_deg\n");
+    for r in response {
+        let _ = writeln!(
+            text,
+            "{},{},{}",
+            fmt_number(r.w),
+            fmt_number(r.magnitude),
+            fmt_number(r.phase_deg)
+        );
+    }
+    text
+}
+
+/// Eigenvalues, natural frequencies and damping ratios, one pole per line.
+fn describe_poles(poles: &[Pole]) -> String {
+    let mut text = format!("{} poles (eigenvalues of A):\n", poles.len());
+    for p in poles {
+        let _ = writeln!(
+            text,
+            "  {:+.6e} {:+.6e}i   wn = {:.6} rad/s ({:.6} Hz)   zeta = {:.6}",
+            p.value.re,
+            p.value.im,
+            p.natural_frequency,
+            p.natural_frequency / std::f64::consts::TAU,
+            p.damping
+        );
+    }
+    text
+}
+
+fn bode_panels(response: &[Response]) -> Vec<Panel> {
+    let panel = |y_label: &str, value: fn(&Response) -> f64| Panel {
+        x_label: "w [rad/s]".to_string(),
+        y_label: y_label.to_string(),
+        curves: vec![(
+            y_label.to_string(),
+            response.iter().map(|r| (r.w, value(r))).collect(),
+        )],
+        log_x: true,
+    };
+    vec![
+        panel("magnitude [dB]", |r| 20.0 * r.magnitude.log10()),
+        panel("phase [deg]", |r| r.phase_deg),
+    ]
+}

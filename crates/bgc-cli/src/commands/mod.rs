@@ -1,0 +1,29 @@
+//! One module per subcommand; each is a short walk through `pipeline`.
+
+pub mod check;
+pub mod compile;
+pub mod doc;
+pub mod freq;
+pub mod sim;
+pub mod sweep;
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::error::CliError;
+use crate::output::write_atomically;
+
+/// Text to `-o PATH` (atomically) or to stdout.
+pub fn write_text(out: Option<&Path>, text: &str) -> Result<(), CliError> {
+    match out {
+        Some(path) => write_atomically(path, |w| w.write_all(text.as_bytes()))
+            .map_err(|e| CliError::io(&format!("`{}`", path.display()), e)),
+        None => {
+            let mut stdout = std::io::stdout().lock();
+            stdout
+                .write_all(text.as_bytes())
+                .and_then(|()| stdout.flush())
+                .map_err(|e| CliError::io("stdout", e))
+        }
+    }
+}

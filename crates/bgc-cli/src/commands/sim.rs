@@ -1,0 +1,133 @@
+//! `bgc sim FILE …`: simulate with the interpreter (or the compiled backend) and write
+//! the outputs as CSV or JSON, optionally plotted.
+//!
+//! A run that stops early (solver failure, `--timeout`, Ctrl-C) still writes every row
+//! computed so far, marked incomplete, names the time and cause, and exits 3.
+
+use std::path::{Path, PathBuf};
+
+use bgc_compiler::interp::Program;
+use bgc_runtime::{Options, Stats, System, Trace};
+
+use crate::args::{Backend, SimArgs};
+use crate::error::CliError;
+use crate::output::{Table, write_csv, write_table_file};
+use crate::pipeline;
+use crate::plot;
+use crate::progress::{Progress, cancel_flag};
+use crate::run;
+
+pub fn run(args: &SimArgs) -> Result<(), CliError> {
+    let (_session, _graph, system) = pipeline::build(&args.model)?;
+    let mut options = run::options(&system.experiment, &args.solver)?;
+    if args.backend == Backend::Compiled {
+        return Err(CliError::usage(
+            "the compiled backend is not yet available; use `--backend interp`",
+        ));
+    }
+    let mut program =
+        Program::new(&system, &args.params).map_err(|e| CliError::usage(e.to_string()))?;
+    options.cancel = Some(cancel_flag());
+    let trace = simulate(&mut program, &options);
+    let table = run::table(&trace, &system);
+    write_results(args, &table)?;
+    if let Some(plot_arg) = &args.plot {
+        let path = plot_path(plot_arg.as_deref(), args.out.as_deref(), &args.model.file);
+        plot::plot(
+            &path,
+            &system.name,
+            &plot::time_panels(&table.columns, &table.rows),
+        )
+        .map_err(|e| CliError::io("the plot", e))?;
+        eprintln!("plot written to {}", path.display());
+    }
+    eprintln!("{}", summary(&trace.stats, &options));
+    finish(&table, args.out.as_deref())
+}
+
+/// Run with a lazily shown progress bar.
+pub fn simulate(program: &mut dyn System, options: &Options) -> Trace {
+    let mut progress = Progress::new(options.t0, options.t_end);
+    let trace = bgc_runtime::simulate(program, options, &mut |t| progress.update(t));
+    progress.finish();
+    trace
+}
+
+fn write_results(args: &SimArgs, table: &Table) -> Result<(), CliError> {
+    match &args.out {
+        Some(path) => write_table_file(path, table)
+            .map_err(|e| CliError::io(&format!("`{}`", path.display()), e)),
+        None => {
+            let mut stdout = std::io::stdout().lock();
+            write_csv(&mut stdout, table).map_err(|e| CliError::io("stdout", e))
+        }
+    }
+}
+
+/// `--plot PATH` as given; bare `--plot`: beside `-o` as `<stem>.png`, else
+/// `<model-file-stem>.png` in the current folder.
+pub fn plot_path(explicit: Option<&Path>, out: Option<&Path>, model_file: &Path) -> PathBuf {
+    if let Some(path) = explicit {
+        return path.to_path_buf();
+    }
+    match out {
+        Some(out) => out.with_extension("png"),
+        None => {
+            let stem = model_file
+                .file_stem()
+                .map_or("plot".into(), |s| s.to_string_lossy().into_owned());
+            PathBuf::from(format!("{stem}.png"))
+        }
+    }
+}
+
+pub fn summary(stats: &Stats, options: &Options) -> String {
+    format!(
+        "{} steps ({} rejected), {} RHS and {} Jacobian evaluations, {} events, {:.3} s wall time, solver {}",
+        stats.steps,
+        stats.rejected,
+        stats.rhs_evals,
+        stats.jacobian_evals,
+        stats.events,
+        stats.wall_time.as_secs_f64(),
+        options.solver.name()
+    )
+}
+
+/// Exit 3 with the cause when the run stopped early.
+fn finish(table: &Table, out: Option<&Path>) -> Result<(), CliError> {
+    let Some(stop) = &table.incomplete else {
+        return Ok(());
+    };
+    let written = match out {
+        Some(path) => format!(
+            "; {} rows written to {}, marked incomplete",
+            table.rows.len(),
+            path.display()
+        ),
+        None => format!("; {} rows written, marked incomplete", table.rows.len()),
+    };
+    Err(CliError::sim(format!(
+        "simulation stopped at t = {}: {}{written}",
+        stop.t, stop.reason
+    )))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_plot_path() {
+        let model = Path::new("models/rlc.bg");
+        assert_eq!(plot_path(None, None, model), PathBuf::from("rlc.png"));
+        assert_eq!(
+            plot_path(None, Some(Path::new("out/run.csv")), model),
+            PathBuf::from("out/run.png")
+        );
+        assert_eq!(
+            plot_path(Some(Path::new("a.svg")), None, model),
+            PathBuf::from("a.svg")
+        );
+    }
+}

@@ -1,0 +1,275 @@
+//! `bgc sweep FILE --param NAME=V1,V2,… …`: one independent run per point of the
+//! Cartesian parameter grid, in parallel (rayon), reported in grid order.
+//!
+//! The grid's first `--param` varies slowest. Each CSV row holds the point's parameter
+//! values, then for each output `<name>_amplitude` — half the peak-to-peak over the
+//! last 20% of the run's time span, a steady-state amplitude for periodic responses —
+//! and `<name>_max_abs`, the largest |value| over the whole run. Runs that fail are
+//! still reported from the rows they computed, and listed in trailing
+//! `# run <i> (…): <reason> at t = …` comment lines; the exit code is then 3.
+
+use std::fmt::Write as _;
+
+use bgc_compiler::interp::Program;
+use bgc_compiler::ode;
+use bgc_runtime::{Options, Trace};
+use rayon::prelude::*;
+
+use crate::args::SweepArgs;
+use crate::commands::{sim::plot_path, write_text};
+use crate::error::CliError;
+use crate::output::fmt_number;
+use crate::pipeline;
+use crate::plot::{self, Panel};
+use crate::progress::cancel_flag;
+use crate::run::{self, output_names};
+
+/// The fraction of the run, at its end, over which the amplitude is measured.
+const STEADY_FRACTION: f64 = 0.2;
+
+/// One run's summary.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measures {
+    /// Per output: (steady-state amplitude, max |value|).
+    pub per_output: Vec<(f64, f64)>,
+    /// The failure, described, and its time.
+    pub failure: Option<(String, f64)>,
+}
+
+pub fn run(args: &SweepArgs) -> Result<(), CliError> {
+    let (_session, _graph, system) = pipeline::build(&args.model)?;
+    let mut options = run::options(&system.experiment, &args.solver)?;
+    options.cancel = Some(cancel_flag());
+    let grid = grid(&args.params);
+    // Check every override before starting any run, so a typo fails fast.
+    if let Some(point) = grid.first() {
+        Program::new(&system, point).map_err(|e| CliError::usage(e.to_string()))?;
+    }
+    let results: Vec<Measures> = grid
+        .par_iter()
+        .map(|point| run_point(&system, &options, point))
+        .collect();
+
+    let names = {
+        let probe = Program::new(&system, &grid[0]).map_err(|e| CliError::usage(e.to_string()))?;
+        output_names(&system, bgc_runtime::System::n_outputs(&probe))
+    };
+    let text = csv(&args.params, &names, &grid, &results);
+    write_text(args.out.as_deref(), &text)?;
+    if let Some(plot_arg) = &args.plot {
+        let path = plot_path(plot_arg.as_deref(), args.out.as_deref(), &args.model.file);
+        plot::plot(
+            &path,
+            &format!("{}: sweep", system.name),
+            &panels(&args.params, &names, &grid, &results),
+        )
+        .map_err(|e| CliError::io("the plot", e))?;
+        eprintln!("plot written to {}", path.display());
+    }
+    let failed = results.iter().filter(|m| m.failure.is_some()).count();
+    eprintln!("{} runs, {failed} failed", results.len());
+    if failed > 0 {
+        return Err(CliError::sim(format!(
+            "{failed} of {} runs did not complete (see the CSV comments)",
+            results.len()
+        )));
+    }
+    Ok(())
+}
+
+/// Every combination of the axes; the first axis varies slowest.
+pub fn grid(axes: &[(String, Vec<f64>)]) -> Vec<Vec<(String, f64)>> {
+    let mut points: Vec<Vec<(String, f64)>> = vec![Vec::new()];
+    for (name, values) in axes {
+        points = points
+            .into_iter()
+            .flat_map(|point| {
+                values.iter().map(move |&v| {
+                    let mut next = point.clone();
+                    next.push((name.clone(), v));
+                    next
+                })
+            })
+            .collect();
+    }
+    points
+}
+
+fn run_point(system: &ode::System, options: &Options, point: &[(String, f64)]) -> Measures {
+    let mut program = match Program::new(system, point) {
+        Ok(program) => program,
+        Err(e) => {
+            return Measures {
+                per_output: Vec::new(),
+                failure: Some((e.to_string(), options.t0)),
+            };
+        }
+    };
+    let trace = bgc_runtime::simulate(&mut program, options, &mut |_| {});
+    let names = output_names(system, trace.n_outputs);
+    let mut measures = measure(&trace, options.t0, options.t_end);
+    measures.failure = trace
+        .status
+        .as_ref()
+        .err()
+        .map(|e| (run::describe(e, system, &names), e.time()));
+    measures
+}
+
+/// Amplitude over the last 20% of `[t0, t_end]` and max |value| of each output.
+pub fn measure(trace: &Trace, t0: f64, t_end: f64) -> Measures {
+    let window_start = t_end - STEADY_FRACTION * (t_end - t0);
+    let per_output = (0..trace.n_outputs)
+        .map(|j| {
+            let column = trace.column(j);
+            let max_abs = column.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let (lo, hi) = trace
+                .t
+                .iter()
+                .zip(&column)
+                .filter(|(t, _)| **t >= window_start)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, &v)| {
+                    (lo.min(v), hi.max(v))
+                });
+            let amplitude = if lo.is_finite() {
+                (hi - lo) / 2.0
+            } else {
+                f64::NAN
+            };
+            (amplitude, max_abs)
+        })
+        .collect();
+    Measures {
+        per_output,
+        failure: None,
+    }
+}
+
+fn csv(
+    axes: &[(String, Vec<f64>)],
+    names: &[String],
+    grid: &[Vec<(String, f64)>],
+    results: &[Measures],
+) -> String {
+    let mut header: Vec<String> = axes.iter().map(|(n, _)| n.clone()).collect();
+    for name in names {
+        header.push(format!("{name}_amplitude"));
+        header.push(format!("{name}_max_abs"));
+    }
+    let mut text = header.join(",") + "\n";
+    for (point, m) in grid.iter().zip(results) {
+        let mut cells: Vec<String> = point.iter().map(|(_, v)| fmt_number(*v)).collect();
+        for j in 0..names.len() {
+            let (amp, max) = m.per_output.get(j).copied().unwrap_or((f64::NAN, f64::NAN));
+            cells.push(fmt_number(amp));
+            cells.push(fmt_number(max));
+        }
+        text.push_str(&cells.join(","));
+        text.push('\n');
+    }
+    for (i, (point, m)) in grid.iter().zip(results).enumerate() {
+        if let Some((reason, t)) = &m.failure {
+            let values: Vec<String> = point
+                .iter()
+                .map(|(n, v)| format!("{n}={}", fmt_number(*v)))
+                .collect();
+            let _ = writeln!(
+                text,
+                "# run {i} ({}): {reason} at t = {}",
+                values.join(", "),
+                fmt_number(*t)
+            );
+        }
+    }
+    text
+}
+
+/// Per output, amplitude against the first swept parameter; one curve per value of
+/// the other parameters.
+fn panels(
+    axes: &[(String, Vec<f64>)],
+    names: &[String],
+    grid: &[Vec<(String, f64)>],
+    results: &[Measures],
+) -> Vec<Panel> {
+    let x_name = &axes[0].0;
+    names
+        .iter()
+        .enumerate()
+        .map(|(j, name)| {
+            let mut curves: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+            for (point, m) in grid.iter().zip(results) {
+                let rest: Vec<String> = point[1..]
+                    .iter()
+                    .map(|(n, v)| format!("{n}={}", fmt_number(*v)))
+                    .collect();
+                let label = if rest.is_empty() {
+                    name.clone()
+                } else {
+                    rest.join(", ")
+                };
+                let y = m.per_output.get(j).map_or(f64::NAN, |p| p.0);
+                match curves.iter_mut().find(|(l, _)| *l == label) {
+                    Some((_, points)) => points.push((point[0].1, y)),
+                    None => curves.push((label, vec![(point[0].1, y)])),
+                }
+            }
+            Panel {
+                x_label: x_name.clone(),
+                y_label: format!("{name} amplitude"),
+                curves,
+                log_x: false,
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_is_the_cartesian_product_first_axis_slowest() {
+        let axes = vec![
+            ("a".to_string(), vec![1.0, 2.0]),
+            ("b".to_string(), vec![10.0, 20.0, 30.0]),
+        ];
+        let points = grid(&axes);
+        assert_eq!(points.len(), 6);
+        let flat: Vec<(f64, f64)> = points.iter().map(|p| (p[0].1, p[1].1)).collect();
+        assert_eq!(
+            flat,
+            vec![
+                (1.0, 10.0),
+                (1.0, 20.0),
+                (1.0, 30.0),
+                (2.0, 10.0),
+                (2.0, 20.0),
+                (2.0, 30.0)
+            ]
+        );
+    }
+
+    #[test]
+    fn amplitude_is_half_peak_to_peak_over_the_last_fifth() {
+        // y = 3 sin(2π t) on [0, 10] plus a decaying transient 5 e^{-t}: over [8, 10]
+        // the transient is below 5e^{-8} ≈ 1.7e-3, so the amplitude is 3 ± 2e-3, while
+        // max |y| includes the transient's start: y(0) = 5, and near t=0.25 it is ≈ 6.9.
+        let mut trace = Trace::new(1);
+        for i in 0..=10_000 {
+            let t = f64::from(i) * 1e-3;
+            trace.push(
+                t,
+                &[3.0 * (std::f64::consts::TAU * t).sin() + 5.0 * (-t).exp()],
+            );
+        }
+        let m = measure(&trace, 0.0, 10.0);
+        let (amp, max_abs) = m.per_output[0];
+        assert!((amp - 3.0).abs() < 2e-3, "{amp}");
+        let exact_max = (0..=10_000)
+            .map(|i| f64::from(i) * 1e-3)
+            .map(|t| 3.0 * (std::f64::consts::TAU * t).sin() + 5.0 * (-t).exp())
+            .fold(0.0_f64, f64::max);
+        assert!(exact_max > 6.5 && (max_abs - exact_max).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,209 @@
+//! One simulation run as the commands need it: solver options from the model's
+//! `experiment` and the command line, column names, and failures named in the
+//! model's own terms (states, outputs, guards) rather than by index.
+
+use std::time::Duration;
+
+use bgc_compiler::ode;
+use bgc_runtime::{Options, SimError, SolverKind, Trace};
+
+use crate::args::SolverArgs;
+use crate::error::CliError;
+use crate::output::{Incomplete, Table};
+
+/// Options: the runtime's defaults, then the model's `experiment`, then the flags.
+pub fn options(experiment: &ode::Experiment, args: &SolverArgs) -> Result<Options, CliError> {
+    let mut opts = Options::default();
+    opts.t0 = experiment.start.unwrap_or(opts.t0);
+    opts.t_end = args.t_end.or(experiment.stop).unwrap_or(opts.t_end);
+    opts.interval = args.interval.or(experiment.interval);
+    opts.rtol = args.rtol.or(experiment.rtol).unwrap_or(opts.rtol);
+    opts.atol = args.atol.or(experiment.atol).unwrap_or(opts.atol);
+    opts.max_step = args.max_step.or(experiment.max_step);
+    opts.max_steps = args.max_steps.unwrap_or(opts.max_steps);
+    if let Some(name) = args.solver.as_deref().or(experiment.solver.as_deref()) {
+        opts.solver = SolverKind::parse(name).ok_or_else(|| {
+            CliError::usage(format!(
+                "unknown solver `{name}` (use dopri5, rosenbrock23, radau5 or bdf, rk4, auto)"
+            ))
+        })?;
+    }
+    if let Some(secs) = args.timeout {
+        if !(secs.is_finite() && secs > 0.0) {
+            return Err(CliError::usage(format!(
+                "--timeout must be a positive number of seconds, got {secs}"
+            )));
+        }
+        opts.timeout = Some(Duration::from_secs_f64(secs));
+    }
+    validate(&opts)?;
+    Ok(opts)
+}
+
+fn validate(opts: &Options) -> Result<(), CliError> {
+    let positive = |name: &str, value: f64| {
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(CliError::usage(format!(
+                "{name} must be positive, got {value}"
+            )))
+        }
+    };
+    if !(opts.t_end.is_finite() && opts.t_end > opts.t0) {
+        return Err(CliError::usage(format!(
+            "the end time ({}) must be after the start time ({})",
+            opts.t_end, opts.t0
+        )));
+    }
+    positive("the relative tolerance", opts.rtol)?;
+    positive("the absolute tolerance", opts.atol)?;
+    if let Some(dt) = opts.interval {
+        positive("the output interval", dt)?;
+    }
+    if let Some(h) = opts.max_step {
+        positive("the maximum step", h)?;
+    }
+    Ok(())
+}
+
+/// The recorded columns: the model's outputs, or every state when it has none.
+pub fn output_names(system: &ode::System, n_outputs: usize) -> Vec<String> {
+    if !system.outputs.is_empty() && system.outputs.len() == n_outputs {
+        system.outputs.iter().map(|o| o.name.clone()).collect()
+    } else if system.states.len() == n_outputs {
+        system.states.iter().map(|s| s.name.clone()).collect()
+    } else {
+        (0..n_outputs).map(|i| format!("y{i}")).collect()
+    }
+}
+
+fn name_of<'a>(names: &'a [String], index: usize, fallback: &'a str) -> &'a str {
+    names.get(index).map_or(fallback, String::as_str)
+}
+
+/// The failure in words, without the time (callers add "at t = …").
+pub fn describe(err: &SimError, system: &ode::System, outputs: &[String]) -> String {
+    let states: Vec<String> = system.states.iter().map(|s| s.name.clone()).collect();
+    let guards: Vec<String> = system.relations.iter().map(|r| r.origin.clone()).collect();
+    match err {
+        SimError::NonFiniteState { state, value, .. } => {
+            format!("state `{}` became {value}", name_of(&states, *state, "?"))
+        }
+        SimError::NonFiniteDerivative { state, value, .. } => {
+            format!(
+                "the derivative of state `{}` became {value}",
+                name_of(&states, *state, "?")
+            )
+        }
+        SimError::NonFiniteOutput { output, value, .. } => {
+            format!("output `{}` became {value}", name_of(outputs, *output, "?"))
+        }
+        SimError::StepSizeUnderflow { h, .. } => format!("step size underflow (h = {h:e})"),
+        SimError::Chattering {
+            root,
+            count,
+            window,
+            ..
+        } => format!(
+            "event `{}` chatters ({count} events in {window:e} s) and no sliding motion exists",
+            name_of(&guards, *root, "?")
+        ),
+        SimError::NewtonFailure { .. } => {
+            "the Newton iteration of an algebraic loop failed to converge".into()
+        }
+        SimError::SingularMatrix { .. } => "the stiff solver's iteration matrix is singular".into(),
+        SimError::MaxSteps { max_steps, .. } => {
+            format!("maximum number of steps ({max_steps}) reached")
+        }
+        SimError::Timeout { .. } => "time limit reached".into(),
+        SimError::Cancelled { .. } => "interrupted".into(),
+        SimError::Model { message, .. } => message.clone(),
+    }
+}
+
+/// The trace as a table with a `t` column, marked incomplete if the run stopped early.
+pub fn table(trace: &Trace, system: &ode::System) -> Table {
+    let names = output_names(system, trace.n_outputs);
+    let incomplete = trace.status.as_ref().err().map(|err| Incomplete {
+        reason: describe(err, system, &names),
+        t: err.time(),
+    });
+    let mut columns = vec!["t".to_string()];
+    columns.extend(names);
+    let rows = (0..trace.len())
+        .map(|i| {
+            let mut row = vec![trace.t[i]];
+            row.extend_from_slice(trace.row(i));
+            row
+        })
+        .collect();
+    Table {
+        columns,
+        rows,
+        incomplete,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flags_override_the_experiment() {
+        let experiment = ode::Experiment {
+            stop: Some(5.0),
+            interval: Some(0.01),
+            solver: Some("bdf".into()),
+            rtol: Some(1e-8),
+            ..ode::Experiment::default()
+        };
+        let opts = options(&experiment, &SolverArgs::default()).unwrap();
+        assert_eq!(
+            (opts.t_end, opts.interval, opts.rtol),
+            (5.0, Some(0.01), 1e-8)
+        );
+        assert_eq!(opts.solver, SolverKind::Radau5);
+        let args = SolverArgs {
+            t_end: Some(2.0),
+            solver: Some("rk4".into()),
+            ..SolverArgs::default()
+        };
+        let opts = options(&experiment, &args).unwrap();
+        assert_eq!((opts.t_end, opts.solver), (2.0, SolverKind::Rk4));
+    }
+
+    #[test]
+    fn bad_settings_are_usage_errors() {
+        let exp = ode::Experiment::default();
+        let bad = |args: SolverArgs| options(&exp, &args).unwrap_err().code;
+        assert_eq!(
+            bad(SolverArgs {
+                t_end: Some(-1.0),
+                ..SolverArgs::default()
+            }),
+            2
+        );
+        assert_eq!(
+            bad(SolverArgs {
+                solver: Some("euler".into()),
+                ..SolverArgs::default()
+            }),
+            2
+        );
+        assert_eq!(
+            bad(SolverArgs {
+                interval: Some(0.0),
+                ..SolverArgs::default()
+            }),
+            2
+        );
+        assert_eq!(
+            bad(SolverArgs {
+                timeout: Some(-3.0),
+                ..SolverArgs::default()
+            }),
+            2
+        );
+    }
+}
