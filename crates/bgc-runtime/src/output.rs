@@ -2,7 +2,7 @@
 //! `t_end`) read off the dense output, or every accepted step and event instant.
 
 use crate::error::SimError;
-use crate::solver::StepDense;
+use crate::solver::{Dense, StepDense};
 use crate::system::System;
 use crate::trace::Trace;
 
@@ -108,6 +108,27 @@ impl Recorder {
             self.next_k += 1;
         }
         Ok(())
+    }
+
+    /// Rows up to `t`, reached by a step too short to integrate: the state is `x`.
+    pub fn snap<S: System + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        trace: &mut Trace,
+        t: f64,
+        x: &[f64],
+    ) -> Result<(), SimError> {
+        let constant = StepDense {
+            t0: t,
+            h: 0.0,
+            dense: Dense::Hermite {
+                x0: x.to_vec(),
+                x1: x.to_vec(),
+                f0: vec![0.0; x.len()],
+                f1: vec![0.0; x.len()],
+            },
+        };
+        self.step(sys, trace, &constant, t, x)
     }
 
     /// A row at an event instant (after the switch); only without an output grid.

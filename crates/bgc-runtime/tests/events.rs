@@ -229,3 +229,86 @@ fn guard_hovering_at_round_off_fires_nothing() {
     assert_eq!(trace.stats.events, 0);
     assert_eq!(*trace.t.last().unwrap(), 1.0);
 }
+
+#[test]
+fn simultaneous_guards_are_passed_together_and_a_later_one_separately() {
+    // x' = −1 from 1: guards x − 0.5 and 0.5 − x cross together at t = 0.5, x − 0.45
+    // at t = 0.55, all inside one 0.2 s step.
+    let mut calls: Vec<(f64, Vec<usize>)> = Vec::new();
+    let mut sys = Switched {
+        x0: vec![1.0],
+        modes: vec![false; 3],
+        rhs: |_t: f64, _x: &[f64], _m: &[bool], dx: &mut [f64]| dx[0] = -1.0,
+        guards: |_t: f64, x: &[f64], _m: &[bool], g: &mut [f64]| {
+            g[0] = x[0] - 0.5;
+            g[1] = 0.5 - x[0];
+            g[2] = x[0] - 0.45;
+        },
+        on_event: |t: f64, _x: &mut [f64], _m: &mut [bool], crossings: &[bgc_runtime::Crossing]| {
+            let mut roots: Vec<usize> = crossings.iter().map(|c| c.root).collect();
+            roots.sort_unstable();
+            calls.push((t, roots));
+        },
+        time_events: vec![],
+    };
+    let opts = Options {
+        max_step: Some(0.2),
+        initial_step: Some(0.2),
+        ..options(SolverKind::Dopri5, 1.0, 1e-8, 1e-10)
+    };
+    let trace = simulate(&mut sys, &opts, &mut |_| {});
+    drop(sys);
+    assert_eq!(trace.status, Ok(()));
+    assert_eq!(calls.len(), 2, "{calls:?}");
+    assert!((calls[0].0 - 0.5).abs() < 1e-9);
+    assert_eq!(calls[0].1, vec![0, 1]);
+    assert!((calls[1].0 - 0.55).abs() < 1e-9);
+    assert_eq!(calls[1].1, vec![2]);
+    let rising: Vec<bool> = trace.events.iter().map(|e| e.rising).collect();
+    assert_eq!(rising.len(), 3);
+    assert_eq!(
+        trace
+            .events
+            .iter()
+            .filter(|e| e.root == 1)
+            .map(|e| e.rising)
+            .collect::<Vec<_>>(),
+        vec![true]
+    );
+}
+
+#[test]
+fn grid_output_across_a_switch_follows_the_piecewise_solution() {
+    // x' = −1 while x > 0.5, then −2: x = 1 − t up to 0.5, then 0.5 − 2(t − 0.5).
+    let mut sys = Switched {
+        x0: vec![1.0],
+        modes: vec![false],
+        rhs: |_t: f64, _x: &[f64], m: &[bool], dx: &mut [f64]| {
+            dx[0] = if m[0] { -1.0 } else { -2.0 }
+        },
+        guards: |_t: f64, x: &[f64], _m: &[bool], g: &mut [f64]| g[0] = x[0] - 0.5,
+        on_event: flip_modes,
+        time_events: vec![],
+    };
+    let opts = Options {
+        interval: Some(0.05),
+        ..options(SolverKind::Dopri5, 1.0, 1e-8, 1e-10)
+    };
+    let trace = simulate(&mut sys, &opts, &mut |_| {});
+    assert_eq!(trace.status, Ok(()));
+    assert_eq!(trace.len(), 21, "grid rows only");
+    for k in 0..21 {
+        let t = trace.t[k];
+        assert_eq!(t, if k == 20 { 1.0 } else { k as f64 * 0.05 });
+        let exact = if t <= 0.5 {
+            1.0 - t
+        } else {
+            0.5 - 2.0 * (t - 0.5)
+        };
+        assert!(
+            (trace.row(k)[0] - exact).abs() < 1e-9,
+            "x({t}) = {}",
+            trace.row(k)[0]
+        );
+    }
+}

@@ -154,6 +154,12 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
                 h = target - self.t;
             }
             if step_control::underflows(h, self.t) {
+                if landing {
+                    // An event left us within round-off of the target: step onto it
+                    // without integrating (the state moves by O(1e-14·|f|)).
+                    self.snap_to(trace, target)?;
+                    continue;
+                }
                 return Err(self.underflow_error(h));
             }
             let (t, h_before) = (self.t, h);
@@ -192,6 +198,16 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
                     self.h = 0.5 * distance.min(h_before);
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// Move to `target` (a hair away) without a step, then fire its time event if any.
+    fn snap_to(&mut self, trace: &mut Trace, target: f64) -> Result<(), SimError> {
+        self.t = target;
+        self.recorder.snap(self.model.sys, trace, target, &self.x)?;
+        if target < self.opts.t_end {
+            self.time_event(trace)?;
         }
         Ok(())
     }

@@ -12,7 +12,7 @@ mod rk4;
 mod rosenbrock;
 pub(crate) mod step_control;
 
-pub(crate) use dense::StepDense;
+pub(crate) use dense::{Dense, StepDense};
 pub(crate) use step_control::Tolerance;
 
 use crate::field::Field;
