@@ -1,0 +1,426 @@
+//! End-to-end tests of the `bgc` binary: small models in a temp folder, checked
+//! against exit codes, file formats and closed-form solutions.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// RC discharge: C (c) with charge q0 through R (r) on a 0-junction, so
+/// q(t) = q0 e^{−t/(r c)}.
+const RC: &str = "\
+/// RC discharge.
+model Rc {
+    param r = 1;
+    param c = 0.5;
+    param q0 = 2;
+    0 j;
+    C cap (c = c, q0 = q0);
+    R res (r = r);
+    j -> cap;
+    j -> res;
+    output q = cap.q;
+    experiment { stop = 1 [s]; interval = 0.1 [s]; tolerance = 1e-10; }
+}
+";
+
+/// Series R-C driven by a voltage source: Q(s)/E(s) = 1 / (r s + 1/c).
+const DRIVEN_RC: &str = "\
+model DrivenRc {
+    param r = 1;
+    param c = 2;
+    Se src (e = 0);
+    1 loop;
+    R res (r = r);
+    C cap (c = c);
+    src -> loop;
+    loop -> res;
+    loop -> cap;
+    output q = cap.q;
+}
+";
+
+fn bgc(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bgc"))
+        .args(args)
+        .current_dir(dir)
+        .env_remove("BGC_PATH")
+        .output()
+        .expect("the bgc binary runs")
+}
+
+fn write(dir: &Path, rel: &str, text: &str) -> PathBuf {
+    let path = dir.join(rel);
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn stdout(out: &Output) -> String {
+    String::from_utf8(out.stdout.clone()).expect("stdout is UTF-8")
+}
+
+/// Data rows of a CSV (comment lines skipped), parsed.
+fn rows(csv: &str) -> Vec<Vec<f64>> {
+    csv.lines()
+        .skip(1)
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect()
+}
+
+#[test]
+fn sim_writes_csv_matching_the_closed_form() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    let out = bgc(tmp.path(), &["sim", "rc.bg"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let csv = stdout(&out);
+    assert_eq!(csv.lines().next(), Some("t,q"));
+    let data = rows(&csv);
+    assert_eq!(data.len(), 11, "{csv}");
+    for row in &data {
+        let exact = 2.0 * (-row[0] / 0.5).exp();
+        assert!(
+            (row[1] - exact).abs() < 1e-6,
+            "t = {}: {} vs {exact}",
+            row[0],
+            row[1]
+        );
+    }
+    assert!((data[10][0] - 1.0).abs() < 1e-12);
+    // The summary goes to stderr, not into the CSV.
+    assert!(stderr(&out).contains("steps"), "{}", stderr(&out));
+}
+
+#[test]
+fn sim_param_override_and_json_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    let out = bgc(
+        tmp.path(),
+        &[
+            "sim", "rc.bg", "--param", "c=0.25", "--t-end", "0.5", "-o", "out.json",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("out.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["columns"], serde_json::json!(["t", "q"]));
+    assert_eq!(json["complete"], true);
+    let last = json["rows"].as_array().unwrap().last().unwrap();
+    let (t, q) = (last[0].as_f64().unwrap(), last[1].as_f64().unwrap());
+    assert!((t - 0.5).abs() < 1e-12);
+    // τ = r c = 0.25: q(0.5) = 2 e^{−2}.
+    assert!((q - 2.0 * (-2.0_f64).exp()).abs() < 1e-6, "{q}");
+}
+
+#[test]
+fn failed_run_writes_rows_marked_incomplete_and_exits_3() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    let out = bgc(
+        tmp.path(),
+        &["sim", "rc.bg", "--max-steps", "3", "-o", "out.csv"],
+    );
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(tmp.path().join("out.csv")).unwrap();
+    let last = csv.lines().last().unwrap();
+    assert!(
+        last.starts_with("# incomplete: maximum number of steps (3) reached at t = "),
+        "{csv}"
+    );
+    assert!(stderr(&out).contains("t = "), "{}", stderr(&out));
+    // Every row written is a valid row of the true solution.
+    for row in rows(&csv) {
+        assert!((row[1] - 2.0 * (-row[0] / 0.5).exp()).abs() < 1e-6);
+    }
+    // Nothing but the model and the output: no temporary file left behind.
+    let mut names: Vec<String> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["out.csv", "rc.bg"]);
+}
+
+#[test]
+fn json_output_of_a_failed_run_is_marked_incomplete() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    let out = bgc(
+        tmp.path(),
+        &["sim", "rc.bg", "--max-steps", "3", "-o", "out.json"],
+    );
+    assert_eq!(out.status.code(), Some(3));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("out.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["complete"], false);
+    assert!(
+        json["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("maximum number of steps")
+    );
+}
+
+#[test]
+fn model_errors_leave_no_output_file_and_exit_1() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = RC.replace("output q = cap.q;", "output q = nothing_here.q;");
+    write(tmp.path(), "bad.bg", &text);
+    let out = bgc(tmp.path(), &["sim", "bad.bg", "-o", "out.csv"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(!tmp.path().join("out.csv").exists());
+    let err = stderr(&out);
+    // The location is rendered as file:line:col of the unknown name.
+    let offset = text.find("nothing_here").unwrap();
+    let line = text[..offset].matches('\n').count() + 1;
+    let col = offset - text[..offset].rfind('\n').unwrap();
+    assert!(err.contains(&format!("bad.bg:{line}:{col}")), "{err}");
+    assert!(
+        err.contains("error: could not compile `bad.bg` (1 error"),
+        "{err}"
+    );
+    // Colour is off when stderr is not a terminal.
+    assert!(!err.contains('\u{1b}'));
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    let missing = bgc(tmp.path(), &["check", "missing.bg"]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(stderr(&missing).contains("missing.bg"));
+    let bad_param = bgc(tmp.path(), &["sim", "rc.bg", "--param", "nope=1"]);
+    assert_eq!(bad_param.status.code(), Some(2), "{}", stderr(&bad_param));
+    let bad_flag = bgc(tmp.path(), &["sim", "rc.bg", "--solver", "euler"]);
+    assert_eq!(bad_flag.status.code(), Some(2));
+    let compiled = bgc(
+        tmp.path(),
+        &["sim", "rc.bg", "--backend", "compiled", "--t-end", "0.1"],
+    );
+    assert!(
+        matches!(compiled.status.code(), Some(0 | 2)),
+        "{}",
+        stderr(&compiled)
+    );
+}
+
+#[test]
+fn non_utf8_main_file_is_a_model_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(
+        tmp.path().join("latin1.bg"),
+        b"model M { param caf\xe9 = 1; }\n",
+    )
+    .unwrap();
+    let out = bgc(tmp.path(), &["check", "latin1.bg"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("not valid UTF-8"), "{}", stderr(&out));
+}
+
+/// A library file defining `fn gain(x) = VALUE * x;`, and a model whose source uses it.
+fn lib_file(value: &str) -> String {
+    format!("/// A constant gain.\nfn gain(x) = {value} * x;\n")
+}
+
+const USES_PARTS: &str = "\
+use parts::gain;
+model M {
+    Se src (e = gain(1));
+    1 loop;
+    R res (r = 1);
+    C cap (c = 1);
+    src -> loop;
+    loop -> res;
+    loop -> cap;
+    output f = res.f;
+    experiment { stop = 0.1; interval = 0.1; }
+}
+";
+
+/// The `f` column at t = 0 of `bgc sim`: the source's effort over r = 1, since the
+/// capacitor starts empty.
+fn sim_gain(dir: &Path, args: &[&str]) -> Result<f64, String> {
+    let mut all = vec!["sim", "main.bg"];
+    all.extend_from_slice(args);
+    let out = bgc(dir, &all);
+    if out.status.code() != Some(0) {
+        return Err(stderr(&out));
+    }
+    Ok(rows(&stdout(&out))[0][1])
+}
+
+#[test]
+fn imports_resolve_relative_then_lib_then_bgc_path() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    write(dir, "proj/main.bg", USES_PARTS);
+    write(dir, "lib/parts.bg", &lib_file("2"));
+    let proj = dir.join("proj");
+    assert_eq!(sim_gain(&proj, &["--lib", "../lib"]).unwrap(), 2.0);
+    write(dir, "proj/parts.bg", &lib_file("3"));
+    assert_eq!(
+        sim_gain(&proj, &["--lib", "../lib"]).unwrap(),
+        3.0,
+        "relative file wins"
+    );
+    std::fs::remove_file(dir.join("proj/parts.bg")).unwrap();
+
+    // BGC_PATH comes after --lib.
+    write(dir, "env/parts.bg", &lib_file("5"));
+    let run_env = |args: &[&str]| {
+        let mut all = vec!["sim", "main.bg"];
+        all.extend_from_slice(args);
+        let out = Command::new(env!("CARGO_BIN_EXE_bgc"))
+            .args(&all)
+            .current_dir(&proj)
+            .env(
+                "BGC_PATH",
+                format!("/nonexistent:{}", dir.join("env").display()),
+            )
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        rows(&stdout(&out))[0][1]
+    };
+    assert_eq!(run_env(&[]), 5.0);
+    assert_eq!(run_env(&["--lib", "../lib"]), 2.0);
+
+    // Not found anywhere: an error at the `use`, naming the places tried.
+    let err = sim_gain(&proj, &[]).unwrap_err();
+    assert!(err.contains("parts.bg"), "{err}");
+}
+
+#[test]
+fn stdlib_override_replaces_the_embedded_library() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    write(
+        dir,
+        "main.bg",
+        &USES_PARTS.replace("use parts::gain;", "use stdlib::extra::gain;"),
+    );
+    write(dir, "mystd/extra.bg", &lib_file("7"));
+    assert_eq!(sim_gain(dir, &["--stdlib", "mystd"]).unwrap(), 7.0);
+    // The embedded library has no `extra` module.
+    assert!(sim_gain(dir, &[]).is_err());
+}
+
+#[test]
+fn check_is_clean_for_a_good_model() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    let out = bgc(tmp.path(), &["check", "rc.bg"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn freq_matches_the_first_order_transfer_function() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "driven.bg", DRIVEN_RC);
+    let out = bgc(
+        tmp.path(),
+        &[
+            "freq",
+            "driven.bg",
+            "--input",
+            "src",
+            "--output",
+            "q",
+            "--from",
+            "0.01",
+            "--to",
+            "100",
+            "--points",
+            "9",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let csv = stdout(&out);
+    assert_eq!(csv.lines().next(), Some("w,magnitude,phase_deg"));
+    let data = rows(&csv);
+    assert_eq!(data.len(), 9);
+    // Q/E = 1 / (s + 1/2) with r = 1, c = 2: |H| = 1/sqrt(w² + 1/4), ∠H = −atan(2w).
+    for (i, row) in data.iter().enumerate() {
+        let w = 0.01 * 10f64.powf(i as f64 / 2.0);
+        assert!((row[0] - w).abs() < 1e-9 * w);
+        let magnitude = 1.0 / (w * w + 0.25).sqrt();
+        assert!(
+            (row[1] - magnitude).abs() < 1e-5 * magnitude,
+            "w = {w}: {} vs {magnitude}",
+            row[1]
+        );
+        assert!(
+            (row[2] + (2.0 * w).atan().to_degrees()).abs() < 1e-3,
+            "w = {w}: {}",
+            row[2]
+        );
+    }
+    // One pole at −1/(r c) = −0.5: wn = 0.5, ζ = 1.
+    assert!(stderr(&out).contains("wn = 0.500000"), "{}", stderr(&out));
+}
+
+#[test]
+fn sweep_reports_each_grid_point_in_order() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    let args = [
+        "sweep",
+        "rc.bg",
+        "--param",
+        "c=0.5,1",
+        "--param",
+        "q0=1,2,3",
+        "-o",
+        "sweep.csv",
+    ];
+    let out = bgc(tmp.path(), &args);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(tmp.path().join("sweep.csv")).unwrap();
+    assert_eq!(csv.lines().next(), Some("c,q0,q_amplitude,q_max_abs"));
+    let data = rows(&csv);
+    assert_eq!(data.len(), 6);
+    let mut i = 0;
+    for c in [0.5, 1.0] {
+        for q0 in [1.0, 2.0, 3.0] {
+            let row = &data[i];
+            assert_eq!((row[0], row[1]), (c, q0));
+            // Decay: the maximum is the initial charge; over the last 20% (t ∈ [0.8, 1],
+            // sampled every 0.1) half the drop is between (q(0.9) − q(1))/2 and
+            // (q(0.8) − q(1))/2 depending on whether t = 0.8 falls in the window.
+            assert!((row[3] - q0).abs() < 1e-9, "{row:?}");
+            let q = |t: f64| q0 * (-t / c).exp();
+            let (lo, hi) = ((q(0.9) - q(1.0)) / 2.0, (q(0.8) - q(1.0)) / 2.0);
+            assert!(
+                row[2] > lo - 1e-6 && row[2] < hi + 1e-6,
+                "{row:?} not in [{lo}, {hi}]"
+            );
+            i += 1;
+        }
+    }
+    // Parallel runs are deterministic: the same sweep gives the same file.
+    let again = bgc(tmp.path(), &args);
+    assert_eq!(again.status.code(), Some(0));
+    assert_eq!(
+        std::fs::read_to_string(tmp.path().join("sweep.csv")).unwrap(),
+        csv
+    );
+}
+
+#[test]
+fn plot_writes_a_png_beside_the_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    let out = bgc(tmp.path(), &["sim", "rc.bg", "-o", "run.csv", "--plot"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let png = std::fs::read(tmp.path().join("run.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+}
