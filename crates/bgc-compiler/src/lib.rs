@@ -7,6 +7,7 @@
 //! `interp::Program` (a `bgc_runtime::System`) or `codegen::emit` (Rust text).
 
 pub mod causality;
+pub mod codegen;
 pub mod frontend;
 pub mod dot;
 pub mod emit;

@@ -1,0 +1,139 @@
+//! Printing lowered instructions as Rust statements, one per instruction, in the
+//! interpreter's order and with its operations, so results are bit-identical.
+
+use std::fmt::Write;
+
+use super::mangle::float_literal;
+use crate::interp::program::{Instr, Lowered, Reg, RegKind};
+use crate::ode::Func;
+
+/// The generated source's names for registers.
+pub struct Printer<'a> {
+    pub lowered: &'a Lowered,
+    /// Mangled names of the algebraic variables, by index.
+    pub vars: Vec<String>,
+    /// The text printed so far.
+    pub out: String,
+    pub indent: usize,
+}
+
+impl Printer<'_> {
+    pub fn line(&mut self, text: &str) {
+        for _ in 0..self.indent {
+            self.out.push_str("    ");
+        }
+        self.out.push_str(text);
+        self.out.push('\n');
+    }
+
+    /// The expression reading register `r`.
+    pub fn reg(&self, r: Reg) -> String {
+        match self.lowered.regs[r as usize] {
+            RegKind::Const(v) => float_literal(v),
+            RegKind::Param(i) => format!("p[{i}]"),
+            RegKind::Derived(k) => format!("d[{k}]"),
+            RegKind::Time => "t".to_string(),
+            RegKind::State(i) => format!("x[{i}]"),
+            RegKind::Var(i) => self.vars[i as usize].clone(),
+            RegKind::Mode(i) => format!("m[{i}]"),
+            RegKind::Temp(_) => format!("r{r}"),
+        }
+    }
+
+    /// Print `code`; in a Newton block's closure (`inner`) temporaries are assigned to
+    /// variables declared before it, so code after the block can read them.
+    pub fn code(&mut self, code: &[Instr], inner: bool) {
+        for ins in code {
+            if let Instr::Newton { block } = *ins {
+                self.block(block);
+                continue;
+            }
+            let (d, e) = self.expr(*ins);
+            let target = self.reg(d);
+            let stmt = match self.lowered.regs[d as usize] {
+                RegKind::Temp(_) if inner => format!("{target} = {e};"),
+                RegKind::Temp(_) | RegKind::Var(_) => format!("let {target} = {e};"),
+                _ => format!("{target} = {e};"),
+            };
+            self.line(&stmt);
+        }
+    }
+
+    fn block(&mut self, b: u32) {
+        let block = &self.lowered.blocks[b as usize];
+        let mut decl = String::new();
+        for ins in &block.inner {
+            let (d, _) = self.expr(*ins);
+            let _ = write!(decl, "let mut {} = 0.0_f64; ", self.reg(d));
+        }
+        self.line(&format!("// algebraic loop (Newton block {b})"));
+        if !decl.is_empty() {
+            self.line(decl.trim_end());
+        }
+        self.line(&format!("let result = nw[{b}].solve(|nv, res, jac| {{"));
+        self.indent += 1;
+        for (k, &v) in block.vars.iter().enumerate() {
+            self.line(&format!("let {} = nv[{k}];", self.reg(v)));
+        }
+        self.code(&block.inner, true);
+        for (k, &r) in block.residuals.iter().enumerate() {
+            self.line(&format!("res[{k}] = {};", self.reg(r)));
+        }
+        for (k, &r) in block.jacobian.iter().enumerate() {
+            self.line(&format!("jac[{k}] = {};", self.reg(r)));
+        }
+        self.indent -= 1;
+        self.line("});");
+        self.line("if let Err(e) = result {");
+        self.line(&format!("    failure.get_or_insert(({b}, e));"));
+        self.line("}");
+        for (k, &v) in block.vars.iter().enumerate() {
+            self.line(&format!("let {} = nw[{b}].solution()[{k}];", self.reg(v)));
+        }
+    }
+
+    /// The destination and the Rust expression of one instruction.
+    fn expr(&self, ins: Instr) -> (Reg, String) {
+        let r = |x: Reg| self.reg(x);
+        let truth = |cond: String| format!("if {cond} {{ 1.0_f64 }} else {{ 0.0_f64 }}");
+        match ins {
+            Instr::Copy { d, a } => (d, r(a)),
+            Instr::Neg { d, a } => (d, format!("-{}", r(a))),
+            Instr::Not { d, a } => (d, truth(format!("{} == 0.0", r(a)))),
+            Instr::Add { d, a, b } => (d, format!("{} + {}", r(a), r(b))),
+            Instr::Sub { d, a, b } => (d, format!("{} - {}", r(a), r(b))),
+            Instr::Mul { d, a, b } => (d, format!("{} * {}", r(a), r(b))),
+            Instr::Div { d, a, b } => (d, format!("{} / {}", r(a), r(b))),
+            Instr::Pow { d, a, b } => (d, format!("{}.powf({})", r(a), r(b))),
+            Instr::Square { d, a } => (d, format!("{} * {}", r(a), r(a))),
+            Instr::MulAdd { d, a, b, c } => (d, format!("{} * {} + {}", r(a), r(b), r(c))),
+            Instr::MulSub { d, a, b, c } => (d, format!("{} * {} - {}", r(a), r(b), r(c))),
+            Instr::NegMulAdd { d, a, b, c } => (d, format!("{} - {} * {}", r(c), r(a), r(b))),
+            Instr::Cmp { op, d, a, b } => (d, truth(format!("{} {} {}", r(a), op.symbol(), r(b)))),
+            Instr::And { d, a, b } => (d, truth(format!("{} != 0.0 && {} != 0.0", r(a), r(b)))),
+            Instr::Or { d, a, b } => (d, truth(format!("{} != 0.0 || {} != 0.0", r(a), r(b)))),
+            Instr::Call1 { f, d, a } => (d, call1(f, &r(a))),
+            Instr::Call2 { f, d, a, b } => (d, format!("{}.{}({})", r(a), method(f), r(b))),
+            Instr::Select { d, c, a, b } => (
+                d,
+                format!("if {} != 0.0 {{ {} }} else {{ {} }}", r(c), r(a), r(b)),
+            ),
+            Instr::Newton { .. } => panic!("a Newton instruction has no expression"),
+        }
+    }
+}
+
+/// The `f64` method `graph::Func::eval` uses for `f`.
+fn method(f: Func) -> &'static str {
+    match f {
+        Func::Log => "ln",
+        other => other.name(),
+    }
+}
+
+fn call1(f: Func, a: &str) -> String {
+    match f {
+        Func::Sign => format!("sign({a})"),
+        _ => format!("{a}.{}()", method(f)),
+    }
+}
