@@ -326,7 +326,7 @@ impl Explainer<'_> {
 }
 
 /// An element as messages name it: "`road` (Sf)", or "1-junction `hub`".
-pub(crate) fn describe(element: &Element) -> String {
+fn describe(element: &Element) -> String {
     match element.kind {
         ElementKind::Zero | ElementKind::One => {
             format!("{}-junction `{}`", element.kind.as_str(), element.name)

@@ -23,6 +23,7 @@ mod conflict;
 #[cfg(test)]
 mod conflict_tests;
 mod laws;
+mod propagate;
 mod scap;
 #[cfg(test)]
 pub(crate) mod test_graph;
@@ -30,7 +31,6 @@ pub(crate) mod test_graph;
 mod tests;
 
 pub use assignment::{Assignment, Side};
-pub(crate) use conflict::describe;
 
 use bgc_parser::Diagnostic;
 
