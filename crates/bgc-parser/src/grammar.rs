@@ -131,6 +131,10 @@ fn expected_phrase(positives: &[Rule]) -> String {
     if phrases.contains(&STATEMENT) || phrases.contains(&EXPRESSION) {
         phrases.retain(|p| *p != NAME);
     }
+    // So does `(`, where an operand is expected.
+    if phrases.contains(&EXPRESSION) {
+        phrases.retain(|p| *p != "`(`");
+    }
     // "expected an item or end of file" reads better than the other way round.
     if let Some(idx) = phrases.iter().position(|p| *p == END) {
         let end = phrases.remove(idx);

@@ -1,0 +1,21 @@
+//! Fuzz target: `parse` must return (a file or a diagnostic) on any input, never panic,
+//! hang or overflow the stack; a returned diagnostic's span must lie inside the text.
+#![no_main]
+
+use bgc_parser::{FileId, Source, parse, print_ast};
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let text = String::from_utf8_lossy(data).into_owned();
+    let source = Source { id: FileId(0), name: "fuzz.bg".to_string(), text };
+    match parse(&source) {
+        Ok(file) => {
+            let _ = print_ast(&file);
+        }
+        Err(diag) => {
+            let span = diag.primary.span;
+            assert!(span.start <= span.end && span.end as usize <= source.text.len(), "span out of bounds");
+            let _ = source.line_col(span.start);
+        }
+    }
+});
