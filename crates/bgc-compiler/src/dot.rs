@@ -44,8 +44,12 @@ pub fn emit(graph: &BondGraph, assignment: Option<&Assignment>, conflicts: &[Bon
             );
         }
     }
-    for index in 0..graph.bonds.len() {
-        out.push_str(&edge(graph, BondId(index as u32), assignment, conflicts));
+    let mut in_conflict = vec![false; graph.bonds.len()];
+    for bond in conflicts {
+        in_conflict[bond.index()] = true;
+    }
+    for (index, &red) in in_conflict.iter().enumerate() {
+        out.push_str(&edge(graph, BondId(index as u32), assignment, red));
     }
     out.push_str("}\n");
     out
@@ -133,7 +137,7 @@ fn edge(
     graph: &BondGraph,
     id: BondId,
     assignment: Option<&Assignment>,
-    conflicts: &[BondId],
+    in_conflict: bool,
 ) -> String {
     let bond = &graph.bonds[id.index()];
     let (head, tail) = match assignment.map(|a| a.effort_by[id.index()]) {
@@ -145,7 +149,7 @@ fn edge(
     if let Some(name) = &bond.name {
         attributes.push(format!("label={}", quote(name)));
     }
-    if conflicts.contains(&id) {
+    if in_conflict {
         attributes.push("color=red, style=bold, penwidth=2".to_owned());
     }
     format!(

@@ -332,3 +332,52 @@ fn long_ladders_are_all_integral() {
         );
     }
 }
+
+// Se → 0 {C}: the Se fixes the 0-junction's effort, so the C receives effort:
+// derivative causality, not an error.
+#[test]
+fn a_compliance_across_an_effort_source_is_derivative() {
+    let mut t = TestGraph::new("se_c");
+    let (src, j, c) = (t.add(Se, "src"), t.add(Zero, "j"), t.add(C, "c"));
+    t.bond(src, j);
+    t.bond(j, c);
+    let outcome = assign_with_report(&t.graph);
+    assert!(outcome.diagnostics.is_empty());
+    assert_eq!(givers(&t, &outcome), ["src", "j"]);
+    assert_eq!(names(&t, &outcome.report.derivative), ["c"]);
+}
+
+// The mass–spring–damper with every bond drawn against the usual orientation: the
+// strokes belong to the elements, not to the arrows, so the same elements give effort.
+#[test]
+fn reversed_bonds_keep_the_same_causality() {
+    let mut t = TestGraph::new("msd_reversed");
+    let (src, j) = (t.add(Se, "src"), t.add(One, "j"));
+    let (mass, spring, damper) = (t.add(I, "mass"), t.add(C, "spring"), t.add(R, "damper"));
+    t.bond(j, src);
+    t.bond(mass, j);
+    t.bond(spring, j);
+    t.bond(damper, j);
+    let outcome = assign_with_report(&t.graph);
+    assert_eq!(givers(&t, &outcome), ["src", "j", "spring", "damper"]);
+    assert!(outcome.report.derivative.is_empty());
+}
+
+// Modulated sources are fixed like plain ones: MSf → 1 {I} ← MSe. The MSf fixes the
+// flow, so the I must give effort (derivative) and the MSe gives effort too.
+#[test]
+fn modulated_sources_have_fixed_causality() {
+    let mut t = TestGraph::new("modulated");
+    let (f, j, i, e) = (
+        t.add(MSf, "f"),
+        t.add(One, "j"),
+        t.add(I, "i"),
+        t.add(MSe, "e"),
+    );
+    t.bond(f, j);
+    t.bond(j, i);
+    t.bond(e, j);
+    let outcome = assign_with_report(&t.graph);
+    assert_eq!(givers(&t, &outcome), ["j", "i", "e"]);
+    assert_eq!(names(&t, &outcome.report.derivative), ["i"]);
+}
