@@ -265,7 +265,10 @@ impl<'a> Flattener<'a> {
             Endpoint::Child(c) => {
                 self.ports[c].outside_bond.get_or_insert(span);
             }
-            Endpoint::Element(_) | Endpoint::Broken => {}
+            Endpoint::Element(end) => {
+                self.excused.insert(end.element);
+            }
+            Endpoint::Broken => {}
         }
     }
 

@@ -25,6 +25,14 @@ impl Flattener<'_> {
             let bonds = std::mem::take(&mut self.element_bonds[index].by_port);
             let name = self.graph.elements[index].name.clone();
             let span = self.graph.elements[index].span;
+            if self
+                .excused
+                .contains(&crate::graph::ElementId(index as u32))
+            {
+                self.graph.elements[index].ports = bonds.iter().flatten().copied().collect();
+                self.element_bonds[index].by_port = bonds;
+                continue;
+            }
             let ports: Vec<BondId> = match kind.ports() {
                 None => {
                     if bonds[0].is_empty() {

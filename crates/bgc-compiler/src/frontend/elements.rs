@@ -246,7 +246,10 @@ impl<'a> Flattener<'a> {
                     Sf | MSf => Some("a flow `f`"),
                     _ => None,
                 };
-                if let Some(needed) = needed {
+                // A rejected law was already reported; "needs a law" would repeat it.
+                if let Some(needed) = needed
+                    && decl.laws.is_empty()
+                {
                     self.push_missing(decl, kind, needed);
                 }
             }

@@ -58,6 +58,9 @@ pub struct Flattener<'a> {
     pub pending: Vec<Pending<'a>>,
     /// The model's experiment block, if any.
     pub experiment: Option<&'a [ast::Setting]>,
+    /// Elements at a bond whose other end was wrong: their bond counts are not
+    /// checked, since the count error would only repeat the first one.
+    pub excused: HashSet<crate::graph::ElementId>,
     /// Functions in a call cycle (already reported): calls to them stay silent.
     pub recursive_fns: HashSet<(usize, usize)>,
     /// Capsules on the current instantiation path (module, item index).
@@ -118,6 +121,7 @@ impl<'a> Flattener<'a> {
             pending: Vec::new(),
             experiment: None,
             recursive_fns: HashSet::new(),
+            excused: HashSet::new(),
             active: Vec::new(),
         }
     }
