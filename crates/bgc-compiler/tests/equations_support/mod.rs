@@ -20,6 +20,7 @@ pub fn compile(text: &str) -> (System, Vec<Diagnostic>) {
 }
 
 /// The index of the state called `name`.
+#[allow(dead_code, reason = "not every test binary reads states by name")]
 pub fn state(sys: &System, name: &str) -> usize {
     sys.states.iter().position(|s| s.name == name).unwrap_or_else(|| {
         let names: Vec<&str> = sys.states.iter().map(|s| s.name.as_str()).collect();
