@@ -3,6 +3,25 @@
 //!
 //! Generated Rust depends on this crate alone. Nothing here knows of bond graphs,
 //! names or source spans: errors name states and guards by index.
+//!
+//! # Behaviour in brief
+//! - Methods: `Dopri5` (Hairer's DOPRI5: FSAL, PI control, `contd5` dense output),
+//!   `Rosenbrock23` (ode23s, Jacobian from the system or forward differences),
+//!   `Radau5` (Radau IIA order 5, simplified Newton on the real 3n×3n system, Hairer's
+//!   error estimate, collocation dense output), `Rk4` (fixed step = `max_step`, else
+//!   `interval`, else span/1000; cubic Hermite dense output), and `Auto`: Dopri5 until
+//!   Hairer's stiffness test fires (h·|λ| ≥ 3.25 on 15 steps) or more than half of at
+//!   least 100 attempts are rejected, then Radau5 for the rest of the run.
+//! - Events: every guard is sampled at 8 points per accepted step on the dense output;
+//!   a sign change is located by Illinois regula falsi to 1e-12·max(1, |t|) and the
+//!   post-crossing end is handed to [`System::apply_event`]. Guards crossing within that
+//!   width are passed together. A guard value with
+//!   `|g| ≤ ZERO_BAND · max(largest |g| seen, SCALE_FLOOR)` has no sign, so round-off
+//!   hovering fires nothing and a guard that is zero at a restart takes its next sign.
+//! - Time events land exactly (steps are clamped to them, whatever `max_step`).
+//! - Chattering: 50 events of one guard within 1e-6·(t_end − t0) switch to Filippov
+//!   sliding when both sides' fields point at the surface, and end the run with
+//!   [`SimError::Chattering`] otherwise. Sliding ends when α leaves [0, 1].
 
 mod chatter;
 mod csv;

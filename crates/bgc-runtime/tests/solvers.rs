@@ -201,3 +201,24 @@ fn stiff_methods_need_far_fewer_steps_than_dopri5() {
         );
     }
 }
+
+#[test]
+fn simulate_accepts_a_trait_object() {
+    // The interpreter hands the runtime a `dyn System`.
+    let mut sys = Linear::new(
+        DMatrix::from_element(1, 1, -1.0),
+        vec![0.0],
+        vec![3.0],
+        false,
+    );
+    let dynamic: &mut dyn bgc_runtime::System = &mut sys;
+    let opts = Options {
+        interval: Some(0.5),
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..Options::default()
+    };
+    let trace = simulate(dynamic, &opts, &mut |_| {});
+    assert_eq!(trace.t, vec![0.0, 0.5, 1.0]);
+    assert!((trace.row(2)[0] - 3.0 * (-1.0_f64).exp()).abs() < 1e-9);
+}

@@ -326,14 +326,21 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         let stepper = &self.stepper;
         let model = &mut self.model;
         let mut xs = vec![0.0; self.x.len()];
-        let located = self.monitor.scan(t, t_new, &mut |tau, g| {
+        // Without guards (and not sliding) there is nothing to sample.
+        let watching = model.sys.n_roots() > 0 || model.sliding.is_some();
+        let mut sample = |tau: f64, g: &mut [f64]| {
             if tau == t_new {
                 xs.copy_from_slice(stepper.x_new());
             } else {
                 stepper.dense().eval(tau, &mut xs);
             }
             model.guards(tau, &xs, g);
-        });
+        };
+        let located = if watching {
+            self.monitor.scan(t, t_new, &mut sample)
+        } else {
+            None
+        };
         if let Some(event) = located {
             let mut x_event = vec![0.0; self.x.len()];
             self.stepper.dense().eval(event.t, &mut x_event);
