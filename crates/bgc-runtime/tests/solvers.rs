@@ -222,3 +222,34 @@ fn simulate_accepts_a_trait_object() {
     assert_eq!(trace.t, vec![0.0, 0.5, 1.0]);
     assert!((trace.row(2)[0] - 3.0 * (-1.0_f64).exp()).abs() < 1e-9);
 }
+
+#[test]
+fn max_step_bounds_every_step_of_every_method() {
+    for solver in ALL_SOLVERS {
+        let mut sys = Linear::new(
+            DMatrix::from_element(1, 1, -1.0),
+            vec![0.0],
+            vec![1.0],
+            false,
+        );
+        let opts = Options {
+            max_step: Some(0.07),
+            ..options(solver, 1.0, 1e-3, 1e-6)
+        };
+        let trace = simulate(&mut sys, &opts, &mut |_| {});
+        assert_eq!(trace.status, Ok(()));
+        // Without events, rows are the accepted steps: ⌈1 / 0.07⌉ = 15 at least.
+        assert!(
+            trace.stats.steps >= 15,
+            "{solver:?}: {} steps",
+            trace.stats.steps
+        );
+        for pair in trace.t.windows(2) {
+            assert!(
+                pair[1] - pair[0] <= 0.07 + 1e-15,
+                "{solver:?}: step {}",
+                pair[1] - pair[0]
+            );
+        }
+    }
+}

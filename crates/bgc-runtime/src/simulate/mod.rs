@@ -149,9 +149,14 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
                 .get(self.next_time_event)
                 .map_or(t_end, |e| e.0);
             let mut h = self.h.min(self.tol.max_step);
-            let landing = self.t + 1.01 * h >= target;
+            // Stretch a step by up to 1% to land on the target rather than leave a
+            // sliver, but never beyond max_step: then split the rest in two.
+            let near = self.t + 1.01 * h >= target;
+            let landing = near && target - self.t <= self.tol.max_step;
             if landing {
                 h = target - self.t;
+            } else if near {
+                h = 0.5 * (target - self.t);
             }
             if step_control::underflows(h, self.t) {
                 if landing {
