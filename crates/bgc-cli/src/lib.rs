@@ -4,9 +4,11 @@
 //! CSV, JSON and plots; the compiler and the runtime reach the outside through it.
 
 pub mod args;
+pub mod commands;
 pub mod error;
 pub mod freq;
 pub mod output;
+pub mod pipeline;
 pub mod plot;
 pub mod progress;
 pub mod render;

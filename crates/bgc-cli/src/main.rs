@@ -1,3 +1,31 @@
-//! The `bgc` binary.
+//! The `bgc` binary: parse the command line, run the subcommand, map the outcome to
+//! LANGUAGE.md §8's exit codes (0 success, 1 model errors, 2 usage, 3 simulation).
 
-fn main() {}
+use std::process::ExitCode;
+
+use bgc_cli::args::{Cli, Command};
+use bgc_cli::commands;
+use bgc_cli::error::CliError;
+use clap::Parser;
+
+fn main() -> ExitCode {
+    // clap prints its own usage errors and exits with code 2.
+    let cli = Cli::parse();
+    let outcome = match &cli.command {
+        Command::Check(args) => commands::check::run(args),
+        Command::Compile(args) => commands::compile::run(args),
+        Command::Sim(args) => commands::sim::run(args),
+        Command::Freq(args) => commands::freq::run(args),
+        Command::Sweep(args) => commands::sweep::run(args),
+        Command::Doc(args) => commands::doc::run(args),
+    };
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(CliError { code, message }) => {
+            if let Some(message) = message {
+                eprintln!("error: {message}");
+            }
+            ExitCode::from(code)
+        }
+    }
+}
