@@ -47,11 +47,27 @@ fn overrides_recompute_derived_params_and_initial_states() {
 #[test]
 fn bad_overrides_name_the_settable_params() {
     let settable: Vec<String> = ["m", "k", "zeta", "q0"].map(String::from).to_vec();
-    let unknown = Program::new(&oscillator(), &[("mass".to_string(), 1.0)]).err().unwrap();
-    assert_eq!(unknown, ParamError::Unknown { name: "mass".into(), overridable: settable.clone() });
+    let unknown = Program::new(&oscillator(), &[("mass".to_string(), 1.0)])
+        .err()
+        .unwrap();
+    assert_eq!(
+        unknown,
+        ParamError::Unknown {
+            name: "mass".into(),
+            overridable: settable.clone()
+        }
+    );
     assert!(unknown.to_string().contains("m, k, zeta, q0"), "{unknown}");
-    let derived = Program::new(&oscillator(), &[("c".to_string(), 1.0)]).err().unwrap();
-    assert_eq!(derived, ParamError::NotOverridable { name: "c".into(), overridable: settable });
+    let derived = Program::new(&oscillator(), &[("c".to_string(), 1.0)])
+        .err()
+        .unwrap();
+    assert_eq!(
+        derived,
+        ParamError::NotOverridable {
+            name: "c".into(),
+            overridable: settable
+        }
+    );
 }
 
 #[test]
@@ -61,21 +77,34 @@ fn jacobian_values_follow_the_pattern() {
     let mut j = [0.0; 3];
     p.jacobian(0.0, &[1.0, 1.0], &mut j);
     // −c/m = −0.4, −k = −8, 1/m = 0.5.
-    assert!(close(j[0], -0.4, 1e-15) && j[1] == -8.0 && j[2] == 0.5, "{j:?}");
+    assert!(
+        close(j[0], -0.4, 1e-15) && j[1] == -8.0 && j[2] == 0.5,
+        "{j:?}"
+    );
 }
 
 #[test]
 fn oscillator_run_matches_the_closed_form() {
     // x(t) = e^(−ζωt)(cos ω_d t + ζω/ω_d sin ω_d t), ω = √(k/m) = 2, ω_d = ω√(1−ζ²).
     let mut p = Program::new(&oscillator(), &[]).unwrap();
-    let opts = Options { t_end: 3.0, rtol: 1e-10, atol: 1e-12, interval: Some(0.5), ..Options::default() };
+    let opts = Options {
+        t_end: 3.0,
+        rtol: 1e-10,
+        atol: 1e-12,
+        interval: Some(0.5),
+        ..Options::default()
+    };
     let trace = simulate(&mut p, &opts, &mut |_| {});
     assert!(trace.status.is_ok(), "{:?}", trace.status);
     let (w, z) = (2.0_f64, 0.1_f64);
     let wd = w * (1.0 - z * z).sqrt();
     for (i, &t) in trace.t.iter().enumerate() {
         let exact = (-z * w * t).exp() * ((wd * t).cos() + z * w / wd * (wd * t).sin());
-        assert!((trace.row(i)[0] - exact).abs() < 1e-8, "t = {t}: {} vs {exact}", trace.row(i)[0]);
+        assert!(
+            (trace.row(i)[0] - exact).abs() < 1e-8,
+            "t = {t}: {} vs {exact}",
+            trace.row(i)[0]
+        );
     }
     assert!(close(*trace.t.last().unwrap(), 3.0, 1e-15));
 }
@@ -95,13 +124,22 @@ fn scalar_newton_block_solves_the_cubic() {
 fn cubic_loop_run_follows_its_implicit_solution() {
     // (1 + 3v²) v̇ = −v, so ln v + 1.5 v² = 1.5 − t; at t = 1 solve by bisection.
     let mut p = Program::new(&cubic_loop(), &[]).unwrap();
-    let opts = Options { t_end: 1.0, rtol: 1e-10, atol: 1e-12, ..Options::default() };
+    let opts = Options {
+        t_end: 1.0,
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..Options::default()
+    };
     let trace = simulate(&mut p, &opts, &mut |_| {});
     assert!(trace.status.is_ok(), "{:?}", trace.status);
     let (mut lo, mut hi) = (1e-6, 1.0);
     for _ in 0..200 {
         let mid: f64 = 0.5 * (lo + hi);
-        if mid.ln() + 1.5 * mid * mid > 0.5 { hi = mid } else { lo = mid }
+        if mid.ln() + 1.5 * mid * mid > 0.5 {
+            hi = mid
+        } else {
+            lo = mid
+        }
     }
     let v_end = trace.row(trace.len() - 1)[0];
     assert!((v_end - lo).abs() < 1e-8, "{v_end} vs {lo}");
@@ -152,9 +190,23 @@ fn modes_roots_and_events_switch_as_the_relations_say() {
     assert_eq!(times, [(0.75, 1)]);
     p.time_events(0.0, 0.5, &mut times);
     assert_eq!(times.len(), 1);
-    assert!(p.apply_event(0.5, &mut [0.5], &[Crossing { root: 0, rising: false }]));
+    assert!(p.apply_event(
+        0.5,
+        &mut [0.5],
+        &[Crossing {
+            root: 0,
+            rising: false
+        }]
+    ));
     assert_eq!(rhs(&mut p, 0.5, &[0.5]), [-3.0]);
-    p.apply_event(0.75, &mut [-0.25], &[Crossing { root: 1, rising: true }]);
+    p.apply_event(
+        0.75,
+        &mut [-0.25],
+        &[Crossing {
+            root: 1,
+            rising: true,
+        }],
+    );
     assert_eq!(rhs(&mut p, 0.75, &[-0.25]), [1.0]);
     assert_eq!(p.output_names(), ["x.q"]);
     assert_eq!(p.root_origin(1), "relation 1");
@@ -163,7 +215,13 @@ fn modes_roots_and_events_switch_as_the_relations_say() {
 #[test]
 fn switched_run_locates_both_events() {
     let mut p = Program::new(&switched(), &[]).unwrap();
-    let opts = Options { t_end: 1.0, rtol: 1e-10, atol: 1e-12, solver: SolverKind::Dopri5, ..Options::default() };
+    let opts = Options {
+        t_end: 1.0,
+        rtol: 1e-10,
+        atol: 1e-12,
+        solver: SolverKind::Dopri5,
+        ..Options::default()
+    };
     let trace = simulate(&mut p, &opts, &mut |_| {});
     assert!(trace.status.is_ok(), "{:?}", trace.status);
     let events: Vec<(usize, bool)> = trace.events.iter().map(|e| (e.root, e.rising)).collect();

@@ -70,7 +70,8 @@ impl Printer<'_> {
         if !decl.is_empty() {
             self.line(decl.trim_end());
         }
-        self.line(&format!("let result = nw[{b}].solve(|nv, res, jac| {{"));
+        let w = block.step;
+        self.line(&format!("let result = nw[{w}].solve(|nv, res, jac| {{"));
         self.indent += 1;
         for (k, &v) in block.vars.iter().enumerate() {
             self.line(&format!("let {} = nv[{k}];", self.reg(v)));
@@ -85,10 +86,10 @@ impl Printer<'_> {
         self.indent -= 1;
         self.line("});");
         self.line("if let Err(e) = result {");
-        self.line(&format!("    failure.get_or_insert(({b}, e));"));
+        self.line(&format!("    failure.get_or_insert(({w}, e));"));
         self.line("}");
         for (k, &v) in block.vars.iter().enumerate() {
-            self.line(&format!("let {} = nw[{b}].solution()[{k}];", self.reg(v)));
+            self.line(&format!("let {} = nw[{w}].solution()[{k}];", self.reg(v)));
         }
     }
 
@@ -104,7 +105,15 @@ impl Printer<'_> {
             Instr::Sub { d, a, b } => (d, format!("{} - {}", r(a), r(b))),
             Instr::Mul { d, a, b } => (d, format!("{} * {}", r(a), r(b))),
             Instr::Div { d, a, b } => (d, format!("{} / {}", r(a), r(b))),
-            Instr::Pow { d, a, b } => (d, format!("{}.powf({})", r(a), r(b))),
+            Instr::Pow { d, a, b } => {
+                // LLVM rewrites `powf` by some constants (0.5 becomes `sqrt`), which
+                // rounds differently from the interpreter's libm `pow`: hide them.
+                let exponent = match self.lowered.regs[b as usize] {
+                    RegKind::Const(_) => format!("std::hint::black_box({})", r(b)),
+                    _ => r(b),
+                };
+                (d, format!("{}.powf({exponent})", r(a)))
+            }
             Instr::Square { d, a } => (d, format!("{} * {}", r(a), r(a))),
             Instr::MulAdd { d, a, b, c } => (d, format!("{} * {} + {}", r(a), r(b), r(c))),
             Instr::MulSub { d, a, b, c } => (d, format!("{} * {} - {}", r(a), r(b), r(c))),

@@ -103,10 +103,10 @@ fn header(p: &mut Printer, sys: &ode::System) {
     });
     p.line(&format!(
         "const BLOCK_VARS: [&str; {}] = [{}];",
-        l.blocks.len(),
+        l.newton_sizes.len(),
         strings(block_vars)
     ));
-    let sizes: Vec<String> = l.blocks.iter().map(|b| b.vars.len().to_string()).collect();
+    let sizes: Vec<String> = l.newton_sizes.iter().map(|n| n.to_string()).collect();
     p.line(&format!(
         "const BLOCK_SIZES: [usize; {}] = [{}];",
         sizes.len(),

@@ -8,7 +8,7 @@ use std::io::Write;
 use std::process::ExitCode;
 
 use bgc_model::{EXPERIMENT, Model, OUTPUT_NAMES};
-use bgc_runtime::{Options, SolverKind, Stats, System, simulate, write_csv};
+use bgc_runtime::{Options, SolverKind, Stats, simulate, write_csv};
 
 struct Args {
     opts: Options,

@@ -4,7 +4,8 @@
 use super::newton::{NewtonFailure, NewtonWork};
 use super::program::{Block, Instr, call1, call2};
 
-/// The first Newton block that failed during a run of code, and why.
+/// The first Newton step that failed during a run of code (its index among Newton
+/// steps), and why.
 pub(super) type Failure = Option<(u32, NewtonFailure)>;
 
 fn truth(b: bool) -> f64 {
@@ -24,7 +25,7 @@ pub(super) fn run(
     for ins in code {
         if let Instr::Newton { block } = *ins {
             let b = &blocks[block as usize];
-            let result = work[block as usize].solve(|v, res, jac| {
+            let result = work[b.step as usize].solve(|v, res, jac| {
                 for (&reg, &x) in b.vars.iter().zip(v) {
                     r[reg as usize] = x;
                 }
@@ -37,7 +38,7 @@ pub(super) fn run(
                 }
             });
             if let Err(e) = result {
-                failure.get_or_insert((block, e));
+                failure.get_or_insert((b.step, e));
             }
         } else {
             exec(*ins, r);

@@ -83,6 +83,14 @@ pub fn lower(sys: &ode::System) -> Lowered {
         jacobian_values,
         blocks: l.blocks,
         n_derived: l.n_derived as usize,
+        newton_sizes: sys
+            .steps
+            .iter()
+            .filter_map(|s| match s {
+                Step::Newton { vars, .. } => Some(vars.len()),
+                Step::Assign { .. } => None,
+            })
+            .collect(),
     }
 }
 

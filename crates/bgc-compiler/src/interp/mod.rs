@@ -57,7 +57,7 @@ pub struct Program {
     state_names: Vec<String>,
     output_names: Vec<String>,
     origins: Vec<String>,
-    /// Per Newton block, its variables' names, for the failure message.
+    /// Per Newton step, its variables' names, for the failure message.
     block_vars: Vec<String>,
     last_error: Option<String>,
 }
@@ -75,9 +75,9 @@ impl Program {
             }
         }
         let mut work: Vec<NewtonWork> = code
-            .blocks
+            .newton_sizes
             .iter()
-            .map(|b| NewtonWork::new(b.vars.len()))
+            .map(|&n| NewtonWork::new(n))
             .collect();
         let mut failure: Failure = None;
         for (param, value) in code.params.iter().zip(&overridden) {

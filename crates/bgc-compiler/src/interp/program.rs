@@ -179,6 +179,9 @@ impl Cmp {
 /// block's variables (whatever does not was hoisted before the block's instruction).
 #[derive(Clone, Debug)]
 pub struct Block {
+    /// Which Newton step of the system this is (counting Newton steps only). Every
+    /// program solving it shares one start point and one name in messages.
+    pub step: u32,
     /// The registers of the tearing variables (`RegKind::Var`).
     pub vars: Vec<Reg>,
     pub inner: Vec<Instr>,
@@ -223,6 +226,8 @@ pub struct Lowered {
     pub blocks: Vec<Block>,
     /// The number of `RegKind::Derived` slots.
     pub n_derived: usize,
+    /// Per Newton step, its number of variables.
+    pub newton_sizes: Vec<usize>,
 }
 
 /// The built-in functions of one argument, exactly as `graph::Func::eval` computes them.

@@ -4,8 +4,8 @@
 #![allow(dead_code)]
 
 use bgc_compiler::ode::{
-    self, BinOp, CmpOp, Experiment, Func, JacEntry, Node, NodeId, Output, Param, Relation, State, StateKind,
-    Step, UnOp, VarInfo,
+    self, BinOp, CmpOp, Experiment, Func, JacEntry, Node, NodeId, Output, Param, Relation, State,
+    StateKind, Step, UnOp, VarInfo,
 };
 
 pub struct Builder {
@@ -82,7 +82,11 @@ impl Builder {
 
     /// A param whose value is `value`; returns its `Param` node.
     pub fn param(&mut self, name: &str, value: NodeId, overridable: bool) -> NodeId {
-        self.sys.params.push(Param { name: name.to_string(), value, overridable });
+        self.sys.params.push(Param {
+            name: name.to_string(),
+            value,
+            overridable,
+        });
         self.node(Node::Param(self.sys.params.len() as u32 - 1))
     }
 
@@ -95,14 +99,25 @@ impl Builder {
     /// A state with initial value `init`; returns its `State` node.
     pub fn state(&mut self, name: &str, init: NodeId) -> NodeId {
         let element = name.rsplit_once('.').map_or(name, |(e, _)| e).to_string();
-        let kind = if name.ends_with(".p") { StateKind::Momentum } else { StateKind::Displacement };
-        self.sys.states.push(State { name: name.to_string(), element, kind, init });
+        let kind = if name.ends_with(".p") {
+            StateKind::Momentum
+        } else {
+            StateKind::Displacement
+        };
+        self.sys.states.push(State {
+            name: name.to_string(),
+            element,
+            kind,
+            init,
+        });
         self.node(Node::State(self.sys.states.len() as u32 - 1))
     }
 
     /// Declare a variable; returns its index and its `Var` node.
     pub fn var(&mut self, name: &str) -> (u32, NodeId) {
-        self.sys.vars.push(VarInfo { name: name.to_string() });
+        self.sys.vars.push(VarInfo {
+            name: name.to_string(),
+        });
         let i = self.sys.vars.len() as u32 - 1;
         (i, self.node(Node::Var(i)))
     }
@@ -112,7 +127,11 @@ impl Builder {
     }
 
     pub fn newton(&mut self, vars: Vec<u32>, residuals: Vec<NodeId>, jacobian: Vec<NodeId>) {
-        self.sys.steps.push(Step::Newton { vars, residuals, jacobian });
+        self.sys.steps.push(Step::Newton {
+            vars,
+            residuals,
+            jacobian,
+        });
     }
 
     pub fn derivative(&mut self, d: NodeId) {
@@ -120,18 +139,36 @@ impl Builder {
     }
 
     pub fn output(&mut self, name: &str, value: NodeId) {
-        self.sys.outputs.push(Output { name: name.to_string(), value });
+        self.sys.outputs.push(Output {
+            name: name.to_string(),
+            value,
+        });
     }
 
     /// A relation switching at events; returns its `Mode` node.
-    pub fn relation(&mut self, op: CmpOp, lhs: NodeId, rhs: NodeId, time: Option<NodeId>) -> NodeId {
+    pub fn relation(
+        &mut self,
+        op: CmpOp,
+        lhs: NodeId,
+        rhs: NodeId,
+        time: Option<NodeId>,
+    ) -> NodeId {
         let origin = format!("relation {}", self.sys.relations.len());
-        self.sys.relations.push(Relation { op, lhs, rhs, time, origin });
+        self.sys.relations.push(Relation {
+            op,
+            lhs,
+            rhs,
+            time,
+            origin,
+        });
         self.node(Node::Mode(self.sys.relations.len() as u32 - 1))
     }
 
     pub fn jacobian_entry(&mut self, row: u32, col: u32, value: NodeId) {
-        self.sys.jacobian.get_or_insert_with(Vec::new).push(JacEntry { row, col, value });
+        self.sys
+            .jacobian
+            .get_or_insert_with(Vec::new)
+            .push(JacEntry { row, col, value });
     }
 
     pub fn finish(self) -> ode::System {

@@ -24,15 +24,23 @@ impl Lowerer<'_> {
         let needed = self.needed_steps(roots);
         let mut emitted = vec![false; sys.nodes.len()];
         let mut code = Vec::new();
-        for (step, _) in sys.steps.iter().zip(&needed).filter(|(_, n)| **n) {
+        let mut newton_index = 0;
+        for (step, &needed) in sys.steps.iter().zip(&needed) {
             match step {
-                Step::Assign { var, value } => self.assign(*var, *value, &mut emitted, &mut code),
+                Step::Assign { var, value } if needed => {
+                    self.assign(*var, *value, &mut emitted, &mut code)
+                }
                 Step::Newton {
                     vars,
                     residuals,
                     jacobian,
-                } => self.newton(vars, residuals, jacobian, &mut emitted, &mut code),
+                } if needed => {
+                    let parts = (vars.as_slice(), residuals.as_slice(), jacobian.as_slice());
+                    self.newton(newton_index, parts, &mut emitted, &mut code)
+                }
+                _ => {}
             }
+            newton_index += matches!(step, Step::Newton { .. }) as u32;
         }
         let (nodes, _) = self.closure(roots, &emitted, true);
         self.emit(&nodes, &mut emitted, &mut code);
@@ -105,9 +113,8 @@ impl Lowerer<'_> {
 
     fn newton(
         &mut self,
-        vars: &[u32],
-        residuals: &[NodeId],
-        jacobian: &[NodeId],
+        step: u32,
+        (vars, residuals, jacobian): (&[u32], &[NodeId], &[NodeId]),
         emitted: &mut [bool],
         code: &mut Vec<Instr>,
     ) {
@@ -136,6 +143,7 @@ impl Lowerer<'_> {
         let mut inner = Vec::new();
         self.emit(&inner_nodes, emitted, &mut inner);
         let block = Block {
+            step,
             vars: vars.iter().map(|&v| self.var_regs[v as usize]).collect(),
             inner,
             residuals: residuals.iter().map(|&r| self.operand(r)).collect(),

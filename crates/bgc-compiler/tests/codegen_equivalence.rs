@@ -1,0 +1,340 @@
+//! The acceptance test of the code generator: generated crates for several systems
+//! (one with hostile names and every operation) build in release, run, and give the
+//! interpreter's results with the same solver settings: the same CSV text (so the same
+//! bits), the same step and event counts.
+//!
+//! Skipped, with a message, when `cargo` is not on the PATH.
+
+mod interp_support;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use bgc_compiler::codegen::{self, RuntimeDep};
+use bgc_compiler::interp::Program;
+use bgc_compiler::ode::Node;
+use bgc_compiler::ode::{self, BinOp, CmpOp, Func, UnOp};
+use bgc_runtime::{Options, SolverKind, Trace, simulate, write_csv};
+use interp_support::{Builder, cubic_loop, linear_loop, oscillator, switched};
+
+/// Names that break naive code generation, and every operation the lowering knows.
+fn hostile() -> ode::System {
+    let mut b = Builder::new("Hostile */ \"model\"\n#");
+    let p_self = b.param_c("self", 0.7);
+    let p_big = b.param_c("Self", 1.3);
+    let two = b.c(2.0);
+    let doubled = b.mul(p_self, two);
+    let derived = b.param("r#type.k", doubled, false);
+    let (one, zero) = (b.c(1.0), b.c(0.0));
+    let x = b.state("fn", one);
+    let y = b.state("r#type", zero);
+    let t = b.time();
+    let (ab, ab_n) = b.var("a.b");
+    let sx = b.call1(Func::Sin, x);
+    let sx_big = b.mul(sx, p_big);
+    let ct = b.call1(Func::Cos, t);
+    let v_ab = b.add(sx_big, ct);
+    b.assign(ab, v_ab);
+    let (a_b, a_b_n) = b.var("a__b");
+    let xx = b.mul(x, x);
+    let v_a_b = b.sub(y, xx);
+    b.assign(a_b, v_a_b);
+    let half = b.c(0.5);
+    let above = b.relation(CmpOp::Gt, x, half, None);
+    let x_self = b.mul(x, p_self);
+    let nx = b.neg(x_self);
+    let tenth = b.c(0.1);
+    let st = b.call1(Func::Sin, t);
+    let kick = b.mul(tenth, st);
+    let dx = b.add(nx, kick);
+    b.derivative(dx);
+    let y_big = b.mul(y, p_big);
+    let dy0 = b.sub(x, y_big);
+    let mode_kick = b.mul(tenth, above);
+    let dy1 = b.add(dy0, mode_kick);
+    let dy = b.sub(dy1, a_b_n);
+    let small = b.mul(derived, tenth);
+    let dy = b.mul(dy, small);
+    b.derivative(dy);
+    b.output("*/ evil", ab_n);
+    b.output("\"quote\\", a_b_n);
+    let th = b.call1(Func::Tanh, x);
+    for f in [
+        Func::Tan,
+        Func::Asin,
+        Func::Acos,
+        Func::Atan,
+        Func::Sinh,
+        Func::Cosh,
+        Func::Exp,
+        Func::Sqrt,
+    ] {
+        let v = b.call1(f, th);
+        b.output(f.name(), v);
+    }
+    let sq = b.add(xx, one);
+    for f in [
+        Func::Log,
+        Func::Log10,
+        Func::Abs,
+        Func::Sign,
+        Func::Floor,
+        Func::Ceil,
+    ] {
+        let arg = if matches!(f, Func::Log | Func::Log10) {
+            sq
+        } else {
+            a_b_n
+        };
+        let v = b.call1(f, arg);
+        b.output(f.name(), v);
+    }
+    for f in [Func::Atan2, Func::Min, Func::Max, Func::Hypot] {
+        let v = b.call2(f, x, y);
+        b.output(f.name(), v);
+    }
+    let pw = b.bin(BinOp::Pow, sq, half);
+    let sqr = b.bin(BinOp::Pow, a_b_n, two);
+    let gt = b.bin(BinOp::Gt, x, y);
+    let le = b.bin(BinOp::Le, x, half);
+    let and = b.bin(BinOp::And, gt, le);
+    let or = b.bin(BinOp::Or, gt, le);
+    let not = b.node(Node::Unary(UnOp::Not, and));
+    let sel = b.if_(or, x, y);
+    let div = b.div(y, sq);
+    let ms = b.mul(x, y);
+    let mul_sub = b.sub(ms, half);
+    for (name, v) in [
+        ("pow", pw),
+        ("sq", sqr),
+        ("not", not),
+        ("if", sel),
+        ("div", div),
+        ("mulsub", mul_sub),
+    ] {
+        b.output(name, v);
+    }
+    b.sys.relations[0].origin = "guard \"# */\n{}".to_string();
+    b.finish()
+}
+
+/// Solver flags given to both backends explicitly.
+struct Run {
+    solver: &'static str,
+    t_end: f64,
+    interval: Option<f64>,
+    rtol: f64,
+    atol: f64,
+    params: Vec<(String, f64)>,
+}
+
+impl Run {
+    fn new(solver: &'static str, t_end: f64, interval: Option<f64>) -> Run {
+        Run {
+            solver,
+            t_end,
+            interval,
+            rtol: 1e-8,
+            atol: 1e-10,
+            params: Vec::new(),
+        }
+    }
+
+    fn args(&self, out: &Path) -> Vec<String> {
+        let mut args = vec![
+            "--solver".into(),
+            self.solver.into(),
+            "--t-end".into(),
+            self.t_end.to_string(),
+        ];
+        args.extend([
+            "--rtol".into(),
+            self.rtol.to_string(),
+            "--atol".into(),
+            self.atol.to_string(),
+        ]);
+        if let Some(dt) = self.interval {
+            args.extend(["--interval".into(), dt.to_string()]);
+        }
+        for (name, value) in &self.params {
+            args.extend(["--param".into(), format!("{name}={value}")]);
+        }
+        args.extend(["-o".into(), out.to_string_lossy().into_owned()]);
+        args
+    }
+
+    fn options(&self) -> Options {
+        Options {
+            t_end: self.t_end,
+            interval: self.interval,
+            solver: SolverKind::parse(self.solver).unwrap(),
+            rtol: self.rtol,
+            atol: self.atol,
+            ..Options::default()
+        }
+    }
+}
+
+fn interpreted(sys: &ode::System, run: &Run) -> (String, Trace) {
+    let mut program = Program::new(sys, &run.params).unwrap();
+    let trace = simulate(&mut program, &run.options(), &mut |_| {});
+    let names: Vec<&str> = program.output_names().iter().map(String::as_str).collect();
+    let mut csv = Vec::new();
+    write_csv(&mut csv, &names, &trace).unwrap();
+    (String::from_utf8(csv).unwrap(), trace)
+}
+
+fn cargo_available() -> bool {
+    Command::new("cargo")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+/// Write, build (release, shared target directory) and return the binary's path.
+fn build(dir: &Path, target: &Path, name: &str, sys: &ode::System) -> PathBuf {
+    let runtime = Path::new(env!("CARGO_MANIFEST_DIR")).join("../bgc-runtime");
+    let opts = codegen::Options {
+        runtime: RuntimeDep::Path(runtime),
+        crate_name: name.to_string(),
+    };
+    let krate = codegen::emit(sys, &opts);
+    let root = dir.join(name);
+    for (path, text) in &krate.files {
+        let path = root.join(path);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, text).unwrap();
+    }
+    let status = Command::new("cargo")
+        .args(["build", "--release", "--quiet", "--manifest-path"])
+        .arg(root.join("Cargo.toml"))
+        .env("CARGO_TARGET_DIR", target)
+        .status()
+        .unwrap();
+    assert!(
+        status.success(),
+        "the generated crate {name} does not build"
+    );
+    target.join("release").join(name)
+}
+
+/// "N steps (M rejected), K RHS and J Jacobian evaluations, E events, …" as numbers.
+fn counts(summary: &str) -> Vec<u64> {
+    summary
+        .split(|c: char| !c.is_ascii_digit() && c != '.')
+        .filter(|w| !w.is_empty() && !w.contains('.'))
+        .take(5)
+        .map(|w| w.parse().unwrap())
+        .collect()
+}
+
+fn compare(csv_i: &str, csv_c: &str, what: &str) {
+    let (rows_i, rows_c): (Vec<&str>, Vec<&str>) =
+        (csv_i.lines().collect(), csv_c.lines().collect());
+    assert_eq!(rows_i[0], rows_c[0], "{what}: headers differ");
+    assert_eq!(rows_i.len(), rows_c.len(), "{what}: row counts differ");
+    let mut first_difference = None;
+    for (row, (ri, rc)) in rows_i.iter().zip(&rows_c).enumerate().skip(1) {
+        for (col, (a, b)) in ri.split(',').zip(rc.split(',')).enumerate() {
+            let (a, b): (f64, f64) = (a.parse().unwrap(), b.parse().unwrap());
+            let close = (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
+            assert!(
+                a.to_bits() == b.to_bits() || close,
+                "{what}: row {row} column {col}: {a} vs {b}"
+            );
+            if a.to_bits() != b.to_bits() {
+                first_difference.get_or_insert((row, col, a, b));
+            }
+        }
+    }
+    assert_eq!(
+        first_difference, None,
+        "{what}: values agree to 1e-12 but not bit for bit"
+    );
+}
+
+#[test]
+fn generated_crates_match_the_interpreter() {
+    if !cargo_available() {
+        println!("skipped: `cargo` is not on the PATH, so generated crates cannot be built");
+        return;
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("codegen_equivalence");
+    let target = dir.join("target");
+    let mut cases = vec![
+        (
+            "oscillator",
+            oscillator(),
+            vec![
+                Run::new("dopri5", 3.0, Some(0.1)),
+                Run::new("rosenbrock23", 3.0, None),
+            ],
+        ),
+        (
+            "cubic_loop",
+            cubic_loop(),
+            vec![
+                Run::new("dopri5", 1.0, None),
+                Run::new("radau5", 1.0, Some(0.25)),
+            ],
+        ),
+        (
+            "linear_loop",
+            linear_loop(),
+            vec![Run::new("rk4", 0.5, Some(0.01))],
+        ),
+        ("switched", switched(), vec![Run::new("dopri5", 1.0, None)]),
+        (
+            "hostile",
+            hostile(),
+            vec![
+                Run::new("dopri5", 2.0, Some(0.05)),
+                Run::new("rosenbrock23", 2.0, None),
+            ],
+        ),
+    ];
+    let mut overridden = Run::new("dopri5", 3.0, Some(0.5));
+    overridden.params = vec![("zeta".to_string(), 0.5), ("q0".to_string(), 0.25)];
+    cases[0].2.push(overridden);
+    let mut hostile_override = Run::new("dopri5", 1.0, None);
+    hostile_override.params = vec![("self".to_string(), 0.3)];
+    cases[4].2.push(hostile_override);
+    for (name, sys, runs) in &cases {
+        let binary = build(&dir, &target, name, sys);
+        for (i, run) in runs.iter().enumerate() {
+            let what = format!("{name} run {i} ({})", run.solver);
+            let out = dir.join(format!("{name}-{i}.csv"));
+            let result = Command::new(&binary).args(run.args(&out)).output().unwrap();
+            let stderr = String::from_utf8_lossy(&result.stderr);
+            assert!(result.status.success(), "{what}: {stderr}");
+            let (csv_i, trace) = interpreted(sys, run);
+            assert!(trace.status.is_ok(), "{what}: {:?}", trace.status);
+            let csv_c = std::fs::read_to_string(&out).unwrap();
+            compare(&csv_i, &csv_c, &what);
+            let s = &trace.stats;
+            let expected = [s.steps, s.rejected, s.rhs_evals, s.jacobian_evals, s.events];
+            assert_eq!(
+                counts(stderr.lines().next().unwrap()),
+                expected,
+                "{what}: {stderr}"
+            );
+        }
+        if *name == "oscillator" {
+            rejects_bad_params_like_bgc_sim(&binary);
+        }
+    }
+}
+
+fn rejects_bad_params_like_bgc_sim(binary: &Path) {
+    let result = Command::new(binary)
+        .args(["--param", "c=1"])
+        .output()
+        .unwrap();
+    assert_eq!(result.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    let expected = "`c` is computed inside the model";
+    assert!(
+        stderr.contains(expected) && stderr.contains("m, k, zeta, q0"),
+        "{stderr}"
+    );
+}
