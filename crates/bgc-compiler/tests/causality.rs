@@ -129,3 +129,51 @@ fn a_conflict_points_at_the_bond_in_the_text() {
         "both source bonds drawn red"
     );
 }
+
+// Sf road → Tyre (0 node {→ 1 rel {C spring, R damper}}) → 1 wheel {I mass}. By hand:
+// the Sf gets its effort from `node` (stroke at road: tail tee); mass takes wheel's
+// effort (stroke at mass: head); so `node` gives wheel its effort (stroke at wheel),
+// spring gives rel its effort (tail tee), and node's last bond must receive its effort
+// from rel (tail tee at node), which fixes rel's flow, so damper gives effort too.
+// The tyre's elements sit in `cluster_0`.
+#[test]
+fn golden_dot_of_a_model_with_a_capsule() {
+    let text = "use stdlib::vehicle::Tyre;
+model Drop {
+    Sf road (f = 0);
+    Tyre tyre (k = 1000);
+    1 wheel;
+    I mass (m = 10);
+    road -> tyre.road;
+    tyre.hub -> wheel;
+    b_mass: wheel -> mass;
+}
+";
+    let (graph, _) = lower("drop.bg", text);
+    let outcome = assign_with_report(&graph);
+    let dot = dot::emit(&graph, outcome.assignment.as_ref(), &[]);
+    expect_test::expect![[r#"
+        digraph "Drop" {
+          rankdir=LR;
+          node [shape=box, fontname="Helvetica"];
+          edge [fontname="Helvetica"];
+          n0 [label="Sf:road"];
+          n5 [shape=circle, width=0.3, fixedsize=true, label="1", tooltip="wheel"];
+          n6 [label="I:mass"];
+          subgraph cluster_0 {
+            label="tyre: Tyre"; style=rounded;
+            n1 [shape=circle, width=0.3, fixedsize=true, label="0", tooltip="tyre.node"];
+            n2 [shape=circle, width=0.3, fixedsize=true, label="1", tooltip="tyre.rel"];
+            n3 [label="C:tyre.spring"];
+            n4 [label="R:tyre.damper"];
+          }
+          n1 -> n2 [dir=both, arrowhead=lnormal, arrowtail=tee];
+          n2 -> n3 [dir=both, arrowhead=lnormal, arrowtail=tee];
+          n2 -> n4 [dir=both, arrowhead=lnormal, arrowtail=tee];
+          n0 -> n1 [dir=both, arrowhead=lnormal, arrowtail=tee];
+          n1 -> n5 [dir=both, arrowhead=teelnormal, arrowtail=none];
+          n5 -> n6 [dir=both, arrowhead=teelnormal, arrowtail=none, label="b_mass"];
+        }
+    "#]]
+    .assert_eq(&dot);
+}
