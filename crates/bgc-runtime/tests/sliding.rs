@@ -28,6 +28,8 @@ fn relay_slides_on_the_switching_surface() {
         SolverKind::Dopri5,
         SolverKind::Radau5,
         SolverKind::Rosenbrock23,
+        SolverKind::Rk4,
+        SolverKind::Auto,
     ] {
         let mut sys = Switched {
             x0: vec![1.0],
