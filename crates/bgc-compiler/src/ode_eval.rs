@@ -20,20 +20,41 @@ const NEWTON_ITERATIONS: usize = 60;
 /// Evaluate the system at time `t`, states `x`, parameter values `params` (see
 /// [`param_values`]) and modes `modes` (1.0 or 0.0 per relation).
 pub fn evaluate(sys: &System, t: f64, x: &[f64], params: &[f64], modes: &[f64]) -> Evaluation {
-    let mut ev = Evaluator { sys, t, x, params, modes, vars: vec![f64::NAN; sys.vars.len()], cache: vec![None; sys.nodes.len()] };
+    let mut ev = Evaluator {
+        sys,
+        t,
+        x,
+        params,
+        modes,
+        vars: vec![f64::NAN; sys.vars.len()],
+        cache: vec![None; sys.nodes.len()],
+    };
     for step in &sys.steps {
         match step {
             Step::Assign { var, value } => {
                 let v = ev.eval(*value);
                 ev.vars[*var as usize] = v;
             }
-            Step::Newton { vars, residuals, jacobian } => ev.newton(vars, residuals, jacobian),
+            Step::Newton {
+                vars,
+                residuals,
+                jacobian,
+            } => ev.newton(vars, residuals, jacobian),
         }
     }
     let derivatives = sys.derivatives.iter().map(|&d| ev.eval(d)).collect();
     let outputs = sys.outputs.iter().map(|o| ev.eval(o.value)).collect();
-    let guards = sys.relations.iter().map(|r| ev.eval(r.lhs) - ev.eval(r.rhs)).collect();
-    Evaluation { vars: ev.vars, derivatives, outputs, guards }
+    let guards = sys
+        .relations
+        .iter()
+        .map(|r| ev.eval(r.lhs) - ev.eval(r.rhs))
+        .collect();
+    Evaluation {
+        vars: ev.vars,
+        derivatives,
+        outputs,
+        guards,
+    }
 }
 
 /// Parameter values in order: `overrides` replace overridable params by name, and
@@ -51,7 +72,15 @@ pub fn param_values(sys: &System, overrides: &[(String, f64)]) -> Result<Vec<f64
         let value = match overrides.iter().rev().find(|(name, _)| *name == p.name) {
             Some((_, v)) => *v,
             None => {
-                let mut ev = Evaluator { sys, t: 0.0, x: &[], params: &values, modes: &[], vars: Vec::new(), cache: vec![None; sys.nodes.len()] };
+                let mut ev = Evaluator {
+                    sys,
+                    t: 0.0,
+                    x: &[],
+                    params: &values,
+                    modes: &[],
+                    vars: Vec::new(),
+                    cache: vec![None; sys.nodes.len()],
+                };
                 ev.eval(p.value)
             }
         };
@@ -62,7 +91,15 @@ pub fn param_values(sys: &System, overrides: &[(String, f64)]) -> Result<Vec<f64
 
 /// The initial states from their `init` expressions.
 pub fn initial_states(sys: &System, params: &[f64]) -> Vec<f64> {
-    let mut ev = Evaluator { sys, t: 0.0, x: &[], params, modes: &[], vars: Vec::new(), cache: vec![None; sys.nodes.len()] };
+    let mut ev = Evaluator {
+        sys,
+        t: 0.0,
+        x: &[],
+        params,
+        modes: &[],
+        vars: Vec::new(),
+        cache: vec![None; sys.nodes.len()],
+    };
     sys.states.iter().map(|s| ev.eval(s.init)).collect()
 }
 
@@ -72,7 +109,12 @@ pub fn initial_modes(sys: &System, t: f64, x: &[f64], params: &[f64]) -> Vec<f64
     let mut modes = vec![0.0; sys.relations.len()];
     for _ in 0..=sys.relations.len() {
         let guards = evaluate(sys, t, x, params, &modes).guards;
-        let next: Vec<f64> = sys.relations.iter().zip(&guards).map(|(r, &g)| f64::from(r.op.holds(g))).collect();
+        let next: Vec<f64> = sys
+            .relations
+            .iter()
+            .zip(&guards)
+            .map(|(r, &g)| f64::from(r.op.holds(g)))
+            .collect();
         if next == modes {
             break;
         }

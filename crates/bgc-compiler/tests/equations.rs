@@ -28,9 +28,21 @@ model QuarterCar {
 fn quarter_car_matches_its_hand_derived_equations() {
     let (sys, _) = compile(QUARTER_CAR);
     assert_eq!(sys.states.len(), 4);
-    let (pb, pw, qs, qt) = (state(&sys, "body.p"), state(&sys, "wheel.p"), state(&sys, "spring.q"), state(&sys, "tyre.q"));
+    let (pb, pw, qs, qt) = (
+        state(&sys, "body.p"),
+        state(&sys, "wheel.p"),
+        state(&sys, "spring.q"),
+        state(&sys, "tyre.q"),
+    );
     let mut rng = fastrand::Rng::with_seed(7);
-    let ranges = [("ms", 100.0, 400.0), ("mu", 20.0, 60.0), ("ks", 1e4, 3e4), ("kt", 1e5, 3e5), ("cs", 500.0, 3000.0), ("vr", -1.0, 1.0)];
+    let ranges = [
+        ("ms", 100.0, 400.0),
+        ("mu", 20.0, 60.0),
+        ("ks", 1e4, 3e4),
+        ("kt", 1e5, 3e5),
+        ("cs", 500.0, 3000.0),
+        ("vr", -1.0, 1.0),
+    ];
     for _ in 0..20 {
         let pt = random_point(&mut rng, &sys, &ranges);
         let v = |name| pt.param(&sys, name);
@@ -64,13 +76,24 @@ fn dc_motor_couples_through_its_gyrator() {
     );
     let (lam, pj) = (state(&sys, "coil.p"), state(&sys, "rotor.p"));
     let mut rng = fastrand::Rng::with_seed(11);
-    let ranges = [("v", -24.0, 24.0), ("ra", 0.5, 3.0), ("la", 1e-3, 0.1), ("km", 0.01, 0.2), ("jm", 1e-3, 1e-2), ("bm", 1e-5, 1e-3)];
+    let ranges = [
+        ("v", -24.0, 24.0),
+        ("ra", 0.5, 3.0),
+        ("la", 1e-3, 0.1),
+        ("km", 0.01, 0.2),
+        ("jm", 1e-3, 1e-2),
+        ("bm", 1e-5, 1e-3),
+    ];
     for _ in 0..20 {
         let pt = random_point(&mut rng, &sys, &ranges);
         let v = |name| pt.param(&sys, name);
         let (i, w) = (pt.x[lam] / v("la"), pt.x[pj] / v("jm"));
         let ev = evaluate(&sys, 0.0, &pt.x, &pt.p, &[]);
-        assert_close(ev.derivatives[lam], v("v") - v("ra") * i - v("km") * w, "coil");
+        assert_close(
+            ev.derivatives[lam],
+            v("v") - v("ra") * i - v("km") * w,
+            "coil",
+        );
         assert_close(ev.derivatives[pj], v("km") * i - v("bm") * w, "rotor");
         assert_close(ev.outputs[output(&sys, "speed")], w, "speed output");
         check_jacobian(&sys, &pt, &[]);
@@ -94,9 +117,23 @@ fn bicycle_body_on_two_corners_through_levers() {
             heave -> rear; pitch -> lb -> rear; rear -> rc; rc -> spring_r; rc -> damper_r;
         }",
     );
-    let (pz, pt_, qf, qr) = (state(&sys, "body.p"), state(&sys, "rot.p"), state(&sys, "spring_f.q"), state(&sys, "spring_r.q"));
+    let (pz, pt_, qf, qr) = (
+        state(&sys, "body.p"),
+        state(&sys, "rot.p"),
+        state(&sys, "spring_f.q"),
+        state(&sys, "spring_r.q"),
+    );
     let mut rng = fastrand::Rng::with_seed(13);
-    let ranges = [("m", 100.0, 300.0), ("j", 10.0, 40.0), ("a", 0.8, 1.5), ("b", 0.8, 1.5), ("kf", 1e4, 3e4), ("kr", 1e4, 3e4), ("cf", 500.0, 3000.0), ("cr", 500.0, 3000.0)];
+    let ranges = [
+        ("m", 100.0, 300.0),
+        ("j", 10.0, 40.0),
+        ("a", 0.8, 1.5),
+        ("b", 0.8, 1.5),
+        ("kf", 1e4, 3e4),
+        ("kr", 1e4, 3e4),
+        ("cf", 500.0, 3000.0),
+        ("cr", 500.0, 3000.0),
+    ];
     for _ in 0..20 {
         let pt = random_point(&mut rng, &sys, &ranges);
         let v = |name| pt.param(&sys, name);
@@ -128,7 +165,13 @@ fn hydraulic_orifice_between_two_chambers() {
     );
     let (q1, q2) = (state(&sys, "chamber1.q"), state(&sys, "chamber2.q"));
     let mut rng = fastrand::Rng::with_seed(17);
-    let ranges = [("c1", 1e-3, 1e-2), ("c2", 1e-3, 1e-2), ("cd", 0.5, 0.8), ("area", 1e-5, 1e-3), ("rho", 800.0, 1000.0)];
+    let ranges = [
+        ("c1", 1e-3, 1e-2),
+        ("c2", 1e-3, 1e-2),
+        ("cd", 0.5, 0.8),
+        ("area", 1e-5, 1e-3),
+        ("rho", 800.0, 1000.0),
+    ];
     for _ in 0..20 {
         let pt = random_point(&mut rng, &sys, &ranges);
         let v = |name| pt.param(&sys, name);
@@ -154,15 +197,30 @@ fn orifice_law_is_inverted_when_the_flow_is_imposed() {
             output dp = orifice.e;
         }",
     );
-    assert!(diags.iter().all(|d| d.code != "E004"), "inverted symbolically: {diags:#?}");
+    assert!(
+        diags.iter().all(|d| d.code != "E004"),
+        "inverted symbolically: {diags:#?}"
+    );
     let mut rng = fastrand::Rng::with_seed(19);
     for _ in 0..10 {
-        let pt = random_point(&mut rng, &sys, &[("qp", -1e-3, 1e-3), ("cd", 0.5, 0.8), ("rho", 800.0, 1000.0)]);
+        let pt = random_point(
+            &mut rng,
+            &sys,
+            &[
+                ("qp", -1e-3, 1e-3),
+                ("cd", 0.5, 0.8),
+                ("rho", 800.0, 1000.0),
+            ],
+        );
         let v = |name| pt.param(&sys, name);
         let k = v("cd") * v("area") * (2.0 / v("rho")).sqrt();
         let expected = v("qp").signum() * (v("qp") / k).powi(2);
         let ev = evaluate(&sys, 0.0, &pt.x, &pt.p, &[]);
-        assert_close(ev.outputs[output(&sys, "dp")], expected, "orifice pressure drop");
+        assert_close(
+            ev.outputs[output(&sys, "dp")],
+            expected,
+            "orifice pressure drop",
+        );
     }
 }
 
@@ -178,13 +236,26 @@ fn non_invertible_law_is_solved_numerically() {
             output dp = valve.e;
         }",
     );
-    assert!(diags.iter().any(|d| d.code == "E004" && d.message.contains("valve")), "{diags:#?}");
-    assert!(sys.steps.iter().any(|s| matches!(s, bgc_compiler::ode::Step::Newton { .. })));
+    assert!(
+        diags
+            .iter()
+            .any(|d| d.code == "E004" && d.message.contains("valve")),
+        "{diags:#?}"
+    );
+    assert!(
+        sys.steps
+            .iter()
+            .any(|s| matches!(s, bgc_compiler::ode::Step::Newton { .. }))
+    );
     let mut rng = fastrand::Rng::with_seed(23);
     for _ in 0..10 {
         let pt = random_point(&mut rng, &sys, &[("qp", -5.0, 5.0), ("g", 1.0, 4.0)]);
         let e = evaluate(&sys, 0.0, &pt.x, &pt.p, &[]).outputs[output(&sys, "dp")];
-        assert_close(e + e.powi(3) / pt.param(&sys, "g"), pt.param(&sys, "qp"), "law residual");
+        assert_close(
+            e + e.powi(3) / pt.param(&sys, "g"),
+            pt.param(&sys, "qp"),
+            "law residual",
+        );
     }
     let modes = initial_modes(&sys, 0.0, &[0.0], &[2.0, 3.0]);
     assert!(modes.is_empty());

@@ -19,16 +19,34 @@ fn two_rigidly_coupled_masses_act_as_their_sum() {
         }",
     );
     assert_eq!(sys.states.len(), 1);
-    let kept = if sys.states[0].name == "mass1.p" { "m1" } else { "m2" };
+    let kept = if sys.states[0].name == "mass1.p" {
+        "m1"
+    } else {
+        "m2"
+    };
     let other = if kept == "m1" { "mass2" } else { "mass1" };
     assert!(
-        diags.iter().any(|d| d.code == "E007" && d.message.contains(other) && d.message.contains("rigidly coupled")),
+        diags.iter().any(|d| d.code == "E007"
+            && d.message.contains(other)
+            && d.message.contains("rigidly coupled")),
         "{diags:#?}"
     );
-    assert!(sys.steps.iter().all(|s| matches!(s, Step::Assign { .. })), "solved without Newton");
+    assert!(
+        sys.steps.iter().all(|s| matches!(s, Step::Assign { .. })),
+        "solved without Newton"
+    );
     let mut rng = fastrand::Rng::with_seed(29);
     for _ in 0..20 {
-        let pt = random_point(&mut rng, &sys, &[("force", -20.0, 20.0), ("m1", 0.5, 5.0), ("m2", 0.5, 5.0), ("b", 0.0, 2.0)]);
+        let pt = random_point(
+            &mut rng,
+            &sys,
+            &[
+                ("force", -20.0, 20.0),
+                ("m1", 0.5, 5.0),
+                ("m2", 0.5, 5.0),
+                ("b", 0.0, 2.0),
+            ],
+        );
         let v = |name| pt.param(&sys, name);
         let speed = pt.x[0] / v(kept);
         let accel = (v("force") - v("b") * speed) / (v("m1") + v("m2"));
@@ -52,7 +70,16 @@ fn inertia_reflected_through_a_transformer() {
     assert_eq!(sys.states.len(), 1);
     let mut rng = fastrand::Rng::with_seed(31);
     for _ in 0..20 {
-        let pt = random_point(&mut rng, &sys, &[("force", -10.0, 10.0), ("m1", 0.5, 5.0), ("m2", 0.5, 5.0), ("n", 0.2, 3.0)]);
+        let pt = random_point(
+            &mut rng,
+            &sys,
+            &[
+                ("force", -10.0, 10.0),
+                ("m1", 0.5, 5.0),
+                ("m2", 0.5, 5.0),
+                ("n", 0.2, 3.0),
+            ],
+        );
         let v = |name| pt.param(&sys, name);
         let inertia = v("m1") + v("n") * v("n") * v("m2");
         let expected = if sys.states[0].name == "mass1.p" {
@@ -80,10 +107,18 @@ fn dampers_in_series_give_the_series_coefficient() {
     assert!(sys.steps.iter().all(|s| matches!(s, Step::Assign { .. })));
     let mut rng = fastrand::Rng::with_seed(37);
     for _ in 0..20 {
-        let pt = random_point(&mut rng, &sys, &[("v", -2.0, 2.0), ("c1", 10.0, 1000.0), ("c2", 10.0, 1000.0)]);
+        let pt = random_point(
+            &mut rng,
+            &sys,
+            &[("v", -2.0, 2.0), ("c1", 10.0, 1000.0), ("c2", 10.0, 1000.0)],
+        );
         let v = |name| pt.param(&sys, name);
         let force = evaluate(&sys, 0.0, &[], &pt.p, &[]).outputs[output(&sys, "force")];
-        assert_close(force, v("c1") * v("c2") / (v("c1") + v("c2")) * v("v"), "series force");
+        assert_close(
+            force,
+            v("c1") * v("c2") / (v("c1") + v("c2")) * v("v"),
+            "series force",
+        );
     }
 }
 
@@ -112,7 +147,10 @@ fn relations_become_time_events_zero_crossings_or_direct_comparisons() {
     let pt = random_point(&mut rng, &sys, &[("t0", 0.5, 3.0)]);
     let t0 = pt.param(&sys, "t0");
     let zeros = vec![0.0; sys.relations.len()];
-    let mut instants: Vec<(CmpOp, f64)> = timed.iter().map(|r| (r.op, eval_node(&sys, r.time.expect("timed"), &pt, &zeros))).collect();
+    let mut instants: Vec<(CmpOp, f64)> = timed
+        .iter()
+        .map(|r| (r.op, eval_node(&sys, r.time.expect("timed"), &pt, &zeros)))
+        .collect();
     instants.sort_by(|a, b| a.1.total_cmp(&b.1));
     let mut expected = vec![(CmpOp::Gt, t0), (CmpOp::Le, (t0 + 1.0) / 2.0)];
     expected.sort_by(|a, b| a.1.total_cmp(&b.1));
@@ -120,10 +158,18 @@ fn relations_become_time_events_zero_crossings_or_direct_comparisons() {
         assert_eq!(op, eop);
         assert_close(*at, *eat, "event instant");
     }
-    let crossing = sys.relations.iter().position(|r| r.time.is_none()).expect("a state event");
+    let crossing = sys
+        .relations
+        .iter()
+        .position(|r| r.time.is_none())
+        .expect("a state event");
     for q in [-0.3, 0.05, 0.4] {
         let x = [0.2, q];
-        let x = if sys.states[0].name == "body.p" { x } else { [q, 0.2] };
+        let x = if sys.states[0].name == "body.p" {
+            x
+        } else {
+            [q, 0.2]
+        };
         let modes = initial_modes(&sys, 0.0, &x, &pt.p);
         let ev = evaluate(&sys, 0.0, &x, &pt.p, &modes);
         assert_close(ev.guards[crossing], q - 0.1, "guard g = lhs - rhs");
@@ -138,7 +184,11 @@ fn relations_become_time_events_zero_crossings_or_direct_comparisons() {
         assert_eq!(ev.outputs[output(&sys, "soft")], above);
     }
     // Forces: the body's momentum derivative sums the three sources and the spring.
-    let body = sys.states.iter().position(|s| s.name == "body.p").expect("body state");
+    let body = sys
+        .states
+        .iter()
+        .position(|s| s.name == "body.p")
+        .expect("body state");
     let spring = 1 - body;
     let mut x = [0.0; 2];
     x[spring] = 0.05;
@@ -146,6 +196,10 @@ fn relations_become_time_events_zero_crossings_or_direct_comparisons() {
         let modes = initial_modes(&sys, t, &x, &pt.p);
         let d = evaluate(&sys, t, &x, &pt.p, &modes).derivatives;
         let kick = if 2.0 * t <= t0 + 1.0 { 1.0 } else { 0.0 };
-        assert_close(d[body], kick - 4.0 * 0.05, "sources cancel, kick and spring remain");
+        assert_close(
+            d[body],
+            kick - 4.0 * 0.05,
+            "sources cancel, kick and spring remain",
+        );
     }
 }

@@ -74,7 +74,11 @@ fn write(sys: &System, id: NodeId, context: u8, out: &mut String) {
             let own = precedence(op);
             open(out, own);
             // Left-associative except `^`: the side that would regroup needs a tighter context.
-            let (left, right) = if op == BinOp::Pow { (own + 1, own) } else { (own, own + 1) };
+            let (left, right) = if op == BinOp::Pow {
+                (own + 1, own)
+            } else {
+                (own, own + 1)
+            };
             write(sys, a, left, out);
             out.push_str(&format!(" {} ", op_text(op)));
             write(sys, b, right, out);

@@ -82,10 +82,16 @@ fn tree(sys: &System, id: NodeId) -> Value {
         Node::State(i) => json!({ "state": i }),
         Node::Var(i) => json!({ "var": i }),
         Node::Mode(i) => json!({ "mode": i }),
-        Node::Unary(op, a) => json!({ "op": if op == UnOp::Neg { "neg" } else { "not" }, "args": [tree(sys, a)] }),
-        Node::Binary(op, a, b) => json!({ "op": op_text(op), "args": [tree(sys, a), tree(sys, b)] }),
+        Node::Unary(op, a) => {
+            json!({ "op": if op == UnOp::Neg { "neg" } else { "not" }, "args": [tree(sys, a)] })
+        }
+        Node::Binary(op, a, b) => {
+            json!({ "op": op_text(op), "args": [tree(sys, a), tree(sys, b)] })
+        }
         Node::Call1(f, a) => json!({ "call": f.name(), "args": [tree(sys, a)] }),
         Node::Call2(f, a, b) => json!({ "call": f.name(), "args": [tree(sys, a), tree(sys, b)] }),
-        Node::If(c, a, b) => json!({ "op": "if", "args": [tree(sys, c), tree(sys, a), tree(sys, b)] }),
+        Node::If(c, a, b) => {
+            json!({ "op": "if", "args": [tree(sys, c), tree(sys, a), tree(sys, b)] })
+        }
     }
 }

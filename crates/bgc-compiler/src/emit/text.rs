@@ -20,7 +20,14 @@ pub fn text(sys: &System) -> String {
     if !sys.states.is_empty() {
         out.push_str("\nstates:\n");
         for s in &sys.states {
-            let _ = writeln!(out, "  {}(0) = {}  // {} ({})", s.name, expression(sys, s.init), s.element, kind(s.kind));
+            let _ = writeln!(
+                out,
+                "  {}(0) = {}  // {} ({})",
+                s.name,
+                expression(sys, s.init),
+                s.element,
+                kind(s.kind)
+            );
         }
     }
     if !sys.steps.is_empty() {
@@ -29,10 +36,20 @@ pub fn text(sys: &System) -> String {
             match step {
                 Step::Assign { var, value } => {
                     let name = &sys.vars[*var as usize].name;
-                    let _ = writeln!(out, "  {name} = {}  // {}", expression(sys, *value), origin(name));
+                    let _ = writeln!(
+                        out,
+                        "  {name} = {}  // {}",
+                        expression(sys, *value),
+                        origin(name)
+                    );
                 }
-                Step::Newton { vars, residuals, .. } => {
-                    let names: Vec<&str> = vars.iter().map(|&v| sys.vars[v as usize].name.as_str()).collect();
+                Step::Newton {
+                    vars, residuals, ..
+                } => {
+                    let names: Vec<&str> = vars
+                        .iter()
+                        .map(|&v| sys.vars[v as usize].name.as_str())
+                        .collect();
                     let _ = writeln!(out, "  solve for {} (Newton):", names.join(", "));
                     for r in residuals {
                         let _ = writeln!(out, "    0 = {}", expression(sys, *r));
@@ -44,7 +61,13 @@ pub fn text(sys: &System) -> String {
     if !sys.derivatives.is_empty() {
         out.push_str("\nderivatives:\n");
         for (s, &d) in sys.states.iter().zip(&sys.derivatives) {
-            let _ = writeln!(out, "  d({})/dt = {}  // {}", s.name, expression(sys, d), s.element);
+            let _ = writeln!(
+                out,
+                "  d({})/dt = {}  // {}",
+                s.name,
+                expression(sys, d),
+                s.element
+            );
         }
     }
     if !sys.outputs.is_empty() {
@@ -56,7 +79,11 @@ pub fn text(sys: &System) -> String {
     if !sys.relations.is_empty() {
         out.push_str("\nevents:\n");
         for (i, r) in sys.relations.iter().enumerate() {
-            let timing = if r.time.is_some() { "time event" } else { "zero crossing" };
+            let timing = if r.time.is_some() {
+                "time event"
+            } else {
+                "zero crossing"
+            };
             let _ = writeln!(
                 out,
                 "  ev{i}: {} {} {}  // {timing}, from {}",

@@ -26,7 +26,13 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
         .iter()
         .map(|p| ode::Param {
             name: p.name.clone(),
-            value: lower_constant(&mut out, &p.value, &format!("param `{}`", p.name), p.span, &mut diags),
+            value: lower_constant(
+                &mut out,
+                &p.value,
+                &format!("param `{}`", p.name),
+                p.span,
+                &mut diags,
+            ),
             overridable: p.overridable,
         })
         .collect();
@@ -36,10 +42,21 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
         .map(|s| {
             let element = &graph.elements[s.element.index()];
             let init = match &element.initial {
-                Some(expr) => lower_constant(&mut out, expr, &format!("the initial value of `{}`", element.name), element.span, &mut diags),
+                Some(expr) => lower_constant(
+                    &mut out,
+                    expr,
+                    &format!("the initial value of `{}`", element.name),
+                    element.span,
+                    &mut diags,
+                ),
                 None => out.zero(),
             };
-            ode::State { name: s.name.clone(), element: element.name.clone(), kind: s.kind, init }
+            ode::State {
+                name: s.name.clone(),
+                element: element.name.clone(),
+                kind: s.kind,
+                init,
+            }
         })
         .collect();
     ctx.diags.extend(diags);
@@ -55,7 +72,11 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
         // Two unnamed bonds between the same junctions would share a name.
         let count = taken.entry(name.to_string()).or_insert(0);
         *count += 1;
-        let name = if *count == 1 { name.to_string() } else { format!("{name}#{count}") };
+        let name = if *count == 1 {
+            name.to_string()
+        } else {
+            format!("{name}#{count}")
+        };
         vars.push(ode::VarInfo { name });
         let k = (vars.len() - 1) as u32;
         (k, out.intern(Node::Var(k)))
@@ -64,12 +85,17 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
         match block {
             Block::Assign(u) => {
                 let unknown = &ctx.unknowns[*u as usize];
-                let Some(Def::Explicit(def)) = unknown.def else { panic!("assigned unknown without explicit definition") };
+                let Some(Def::Explicit(def)) = unknown.def else {
+                    panic!("assigned unknown without explicit definition")
+                };
                 if uses[*u as usize] == 0 && !unknown.named {
                     continue;
                 }
                 let value = translate(&ctx.dag, &mut out, def, &value_of, &mut memo);
-                let trivial = matches!(out.node(value), Node::Const(_) | Node::Param(_) | Node::State(_) | Node::Var(_) | Node::Time);
+                let trivial = matches!(
+                    out.node(value),
+                    Node::Const(_) | Node::Param(_) | Node::State(_) | Node::Var(_) | Node::Time
+                );
                 if trivial || (uses[*u as usize] < 2 && !unknown.named) {
                     value_of[*u as usize] = Some(value);
                 } else {
@@ -79,7 +105,11 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
                     value_of[*u as usize] = Some(node);
                 }
             }
-            Block::Newton { tears, residuals, jacobian } => {
+            Block::Newton {
+                tears,
+                residuals,
+                jacobian,
+            } => {
                 let mut newton_vars = Vec::new();
                 for &t in tears {
                     let (k, node) = new_var(&mut vars, &mut out, &ctx.unknowns[t as usize].name);
@@ -87,16 +117,35 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
                     newton_vars.push(k);
                     value_of[t as usize] = Some(node);
                 }
-                let residuals = residuals.iter().map(|&r| translate(&ctx.dag, &mut out, r, &value_of, &mut memo)).collect();
-                let jacobian = jacobian.iter().map(|&j| translate(&ctx.dag, &mut out, j, &value_of, &mut memo)).collect();
-                steps.push(ode::Step::Newton { vars: newton_vars, residuals, jacobian });
+                let residuals = residuals
+                    .iter()
+                    .map(|&r| translate(&ctx.dag, &mut out, r, &value_of, &mut memo))
+                    .collect();
+                let jacobian = jacobian
+                    .iter()
+                    .map(|&j| translate(&ctx.dag, &mut out, j, &value_of, &mut memo))
+                    .collect();
+                steps.push(ode::Step::Newton {
+                    vars: newton_vars,
+                    residuals,
+                    jacobian,
+                });
             }
         }
     }
     let read = |u: u32, value_of: &[Option<NodeId>]| {
-        value_of[u as usize].unwrap_or_else(|| panic!("unknown {} read before it is computed", ctx.unknowns[u as usize].name))
+        value_of[u as usize].unwrap_or_else(|| {
+            panic!(
+                "unknown {} read before it is computed",
+                ctx.unknowns[u as usize].name
+            )
+        })
     };
-    let derivatives: Vec<NodeId> = ctx.states.iter().map(|s| read(s.derivative, &value_of)).collect();
+    let derivatives: Vec<NodeId> = ctx
+        .states
+        .iter()
+        .map(|s| read(s.derivative, &value_of))
+        .collect();
     let relations = ctx
         .relations
         .iter()
@@ -110,13 +159,19 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
         ctx.states
             .iter()
             .enumerate()
-            .map(|(i, s)| ode::Output { name: s.name.clone(), value: out.intern(Node::State(i as u32)) })
+            .map(|(i, s)| ode::Output {
+                name: s.name.clone(),
+                value: out.intern(Node::State(i as u32)),
+            })
             .collect()
     } else {
         graph
             .outputs
             .iter()
-            .map(|&s| ode::Output { name: graph.signals[s.index()].name.clone(), value: read(ctx.signal(s), &value_of) })
+            .map(|&s| ode::Output {
+                name: graph.signals[s.index()].name.clone(),
+                value: read(ctx.signal(s), &value_of),
+            })
             .collect()
     };
     let jacobian = jacobian(&mut out, &defs, &derivatives);
@@ -146,9 +201,18 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
 }
 
 /// A node of the first DAG in the final one, unknowns replaced by their values.
-fn translate(src: &Dag, out: &mut Dag, root: NodeId, value_of: &[Option<NodeId>], memo: &mut FastMap<NodeId, NodeId>) -> NodeId {
+fn translate(
+    src: &Dag,
+    out: &mut Dag,
+    root: NodeId,
+    value_of: &[Option<NodeId>],
+    memo: &mut FastMap<NodeId, NodeId>,
+) -> NodeId {
     let mut leaf = |_: &mut Dag, node: Node| match node {
-        Node::Var(u) => Some(value_of[u as usize].unwrap_or_else(|| panic!("unknown {u} read before it is computed"))),
+        Node::Var(u) => Some(
+            value_of[u as usize]
+                .unwrap_or_else(|| panic!("unknown {u} read before it is computed")),
+        ),
         _ => None,
     };
     rebuild(Some(&src.nodes), out, root, memo, &mut leaf)
@@ -174,7 +238,11 @@ fn count_uses(ctx: &Ctx<'_>, blocks: &[Block]) -> Vec<u32> {
                     count(def, &mut uses);
                 }
             }
-            Block::Newton { residuals, jacobian, .. } => {
+            Block::Newton {
+                residuals,
+                jacobian,
+                ..
+            } => {
                 for &r in residuals.iter().chain(jacobian) {
                     count(r, &mut uses);
                 }
@@ -200,15 +268,29 @@ fn note_differential_causality(ctx: &mut Ctx<'_>) {
     let graph = ctx.graph;
     let mut notes = Vec::new();
     for (i, state) in ctx.state_of.iter().enumerate() {
-        let Some(StateRef::Dependent(u)) = state else { continue };
+        let Some(StateRef::Dependent(u)) = state else {
+            continue;
+        };
         let element = &graph.elements[i];
         let coupled: Vec<String> = states_behind(ctx, *u)
             .into_iter()
-            .map(|s| format!("`{}`", graph.elements[ctx.states[s as usize].element.index()].name))
+            .map(|s| {
+                format!(
+                    "`{}`",
+                    graph.elements[ctx.states[s as usize].element.index()].name
+                )
+            })
             .collect();
-        let quantity = if element.kind == ElementKind::I { "inertia" } else { "compliance" };
+        let quantity = if element.kind == ElementKind::I {
+            "inertia"
+        } else {
+            "compliance"
+        };
         let message = if coupled.is_empty() {
-            format!("`{}` is in differential causality: its state follows from the graph, and its {quantity} is eliminated symbolically", element.name)
+            format!(
+                "`{}` is in differential causality: its state follows from the graph, and its {quantity} is eliminated symbolically",
+                element.name
+            )
         } else {
             format!(
                 "`{}` is rigidly coupled to {} (differential causality): its {quantity} is combined with theirs symbolically",
@@ -216,7 +298,11 @@ fn note_differential_causality(ctx: &mut Ctx<'_>) {
                 coupled.join(", ")
             )
         };
-        notes.push(Diagnostic::note(codes::DIFFERENTIAL_CAUSALITY, element.span, message));
+        notes.push(Diagnostic::note(
+            codes::DIFFERENTIAL_CAUSALITY,
+            element.span,
+            message,
+        ));
     }
     ctx.diags.extend(notes);
 }

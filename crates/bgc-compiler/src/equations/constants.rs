@@ -10,7 +10,13 @@ use crate::ode::{Node, NodeId};
 
 /// Lower a constant expression; a read of time, a state or a bond variable is
 /// reported (a parameter or initial value must be known before the run starts).
-pub fn lower_constant(dag: &mut Dag, expr: &Expr, what: &str, span: Span, diags: &mut Vec<Diagnostic>) -> NodeId {
+pub fn lower_constant(
+    dag: &mut Dag,
+    expr: &Expr,
+    what: &str,
+    span: Span,
+    diags: &mut Vec<Diagnostic>,
+) -> NodeId {
     match expr {
         Expr::Const(c) => dag.num(*c),
         Expr::Param(p) => dag.intern(Node::Param(p.0)),
@@ -24,11 +30,18 @@ pub fn lower_constant(dag: &mut Dag, expr: &Expr, what: &str, span: Span, diags:
             dag.binary(*op, a, b)
         }
         Expr::Call(f, args) => {
-            let args: Vec<NodeId> = args.iter().map(|a| lower_constant(dag, a, what, span, diags)).collect();
+            let args: Vec<NodeId> = args
+                .iter()
+                .map(|a| lower_constant(dag, a, what, span, diags))
+                .collect();
             match args.as_slice() {
                 [a] => dag.call1(*f, *a),
                 [a, b] => dag.call2(*f, *a, *b),
-                _ => panic!("call of {} with {} arguments reached equations", f.name(), args.len()),
+                _ => panic!(
+                    "call of {} with {} arguments reached equations",
+                    f.name(),
+                    args.len()
+                ),
             }
         }
         Expr::If(c, a, b) => {
@@ -40,7 +53,11 @@ pub fn lower_constant(dag: &mut Dag, expr: &Expr, what: &str, span: Span, diags:
         Expr::NoEvent(inner) => lower_constant(dag, inner, what, span, diags),
         Expr::Time | Expr::Signal(_) | Expr::Effort(_) | Expr::Flow(_) | Expr::State(_) => {
             diags.push(
-                Diagnostic::error(codes::UNDEFINED_QUANTITY, span, format!("{what} must be a constant expression"))
+                Diagnostic::error(
+                    codes::UNDEFINED_QUANTITY,
+                    span,
+                    format!("{what} must be a constant expression"),
+                )
                 .with_hint("use only numbers, params and functions of them"),
             );
             dag.zero()

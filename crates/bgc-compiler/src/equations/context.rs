@@ -158,7 +158,11 @@ impl<'g> Ctx<'g> {
     /// inconsistent, which causality must not produce: that is a compiler bug.
     pub fn define(&mut self, u: u32, def: Def, origin: &str) {
         let unknown = &mut self.unknowns[u as usize];
-        assert!(unknown.def.is_none(), "unknown {} defined twice (second by {origin})", unknown.name);
+        assert!(
+            unknown.def.is_none(),
+            "unknown {} defined twice (second by {origin})",
+            unknown.name
+        );
         unknown.def = Some(def);
         unknown.origin = origin.to_string();
     }
@@ -189,18 +193,25 @@ impl<'g> Ctx<'g> {
                 let l = self.lower_in(a, origin, span, direct);
                 let r = self.lower_in(b, origin, span, direct);
                 match comparison(*op) {
-                    Some(cmp) if !direct && !(self.is_constant(l) && self.is_constant(r)) => {
+                    Some(cmp) if !direct && (!self.is_constant(l) || !self.is_constant(r)) => {
                         self.relation(cmp, l, r, origin)
                     }
                     _ => self.dag.binary(*op, l, r),
                 }
             }
             Expr::Call(f, args) => {
-                let args: Vec<NodeId> = args.iter().map(|a| self.lower_in(a, origin, span, direct)).collect();
+                let args: Vec<NodeId> = args
+                    .iter()
+                    .map(|a| self.lower_in(a, origin, span, direct))
+                    .collect();
                 match args.as_slice() {
                     [a] => self.dag.call1(*f, *a),
                     [a, b] => self.dag.call2(*f, *a, *b),
-                    _ => panic!("call of {} with {} arguments reached equations", f.name(), args.len()),
+                    _ => panic!(
+                        "call of {} with {} arguments reached equations",
+                        f.name(),
+                        args.len()
+                    ),
                 }
             }
             Expr::If(c, a, b) => {
@@ -238,7 +249,12 @@ impl<'g> Ctx<'g> {
             Some(&i) => i,
             None => {
                 let i = self.relations.len() as u32;
-                self.relations.push(RelationDraft { op, lhs, rhs, origin: origin.to_string() });
+                self.relations.push(RelationDraft {
+                    op,
+                    lhs,
+                    rhs,
+                    origin: origin.to_string(),
+                });
                 self.relation_index.insert(key, i);
                 i
             }

@@ -109,7 +109,8 @@ impl Dag {
         if let Some(&id) = self.index.get(&k) {
             return id;
         }
-        let id = NodeId(u32::try_from(self.nodes.len()).expect("expression DAG exceeds 2^32 nodes"));
+        let id =
+            NodeId(u32::try_from(self.nodes.len()).expect("expression DAG exceeds 2^32 nodes"));
         self.nodes.push(node);
         self.index.insert(k, id);
         id

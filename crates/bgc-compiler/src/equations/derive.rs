@@ -11,7 +11,12 @@ pub type LeafRule<'a> = dyn FnMut(&mut Dag, Node) -> NodeId + 'a;
 
 /// d `root` / d (whatever `leaf` differentiates by), memoized in `memo` so that a
 /// shared subexpression is differentiated once.
-pub fn derive(dag: &mut Dag, root: NodeId, memo: &mut FastMap<NodeId, NodeId>, leaf: &mut LeafRule<'_>) -> NodeId {
+pub fn derive(
+    dag: &mut Dag,
+    root: NodeId,
+    memo: &mut FastMap<NodeId, NodeId>,
+    leaf: &mut LeafRule<'_>,
+) -> NodeId {
     if let Some(&d) = memo.get(&root) {
         return d;
     }
@@ -91,9 +96,14 @@ fn derive_binary(dag: &mut Dag, op: BinOp, a: NodeId, b: NodeId, da: NodeId, db:
             }
             total
         }
-        BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge | BinOp::Eq | BinOp::Ne | BinOp::And | BinOp::Or => {
-            dag.zero()
-        }
+        BinOp::Lt
+        | BinOp::Le
+        | BinOp::Gt
+        | BinOp::Ge
+        | BinOp::Eq
+        | BinOp::Ne
+        | BinOp::And
+        | BinOp::Or => dag.zero(),
     }
 }
 
@@ -150,7 +160,15 @@ fn derive_call1(dag: &mut Dag, f: Func, a: NodeId, value: NodeId) -> NodeId {
     }
 }
 
-fn derive_call2(dag: &mut Dag, f: Func, a: NodeId, b: NodeId, value: NodeId, da: NodeId, db: NodeId) -> NodeId {
+fn derive_call2(
+    dag: &mut Dag,
+    f: Func,
+    a: NodeId,
+    b: NodeId,
+    value: NodeId,
+    da: NodeId,
+    db: NodeId,
+) -> NodeId {
     if dag.is_const(da, 0.0) && dag.is_const(db, 0.0) {
         return dag.zero();
     }

@@ -46,12 +46,19 @@ fn imposes_effort(ctx: &Ctx<'_>, id: ElementId, bond: BondId) -> bool {
     ctx.assignment.imposes_effort(ctx.graph, id, bond)
 }
 
+/// Picks the effort or the flow unknown of a bond.
+type BondVariable = fn(BondId) -> u32;
+
 /// A 0-junction: the one bond that brings the effort sets it on all others, and its
 /// flow is the signed sum of theirs (+ into the junction, − out). A 1-junction dually.
 fn junction(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, zero: bool) {
     // The strong bond of a 0-junction imposes effort on it; of a 1-junction, flow.
-    let strong: Vec<BondId> =
-        element.ports.iter().copied().filter(|&b| imposes_effort(ctx, id, b) != zero).collect();
+    let strong: Vec<BondId> = element
+        .ports
+        .iter()
+        .copied()
+        .filter(|&b| imposes_effort(ctx, id, b) != zero)
+        .collect();
     let [strong] = strong.as_slice() else {
         let what = if zero { "effort" } else { "flow" };
         ctx.diags.push(Diagnostic::error(
@@ -66,17 +73,30 @@ fn junction(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, zero: bool) {
         return;
     };
     let strong = *strong;
-    let (common, summed): (fn(BondId) -> u32, fn(BondId) -> u32) =
-        if zero { (Ctx::effort, Ctx::flow) } else { (Ctx::flow, Ctx::effort) };
+    let (common, summed): (BondVariable, BondVariable) = if zero {
+        (Ctx::effort, Ctx::flow)
+    } else {
+        (Ctx::flow, Ctx::effort)
+    };
     let graph = ctx.graph;
-    let sign = |b: BondId| if graph.bonds[b.index()].to.element == id { 1.0 } else { -1.0 };
+    let sign = |b: BondId| {
+        if graph.bonds[b.index()].to.element == id {
+            1.0
+        } else {
+            -1.0
+        }
+    };
     let strong_sign = sign(strong);
     let given = ctx.var(common(strong));
     let mut sum = ctx.dag.zero();
     for &b in element.ports.iter().filter(|&&b| b != strong) {
         ctx.define(common(b), Def::Explicit(given), &element.name);
         let term = ctx.var(summed(b));
-        sum = if -strong_sign * sign(b) > 0.0 { ctx.dag.add(sum, term) } else { ctx.dag.sub(sum, term) };
+        sum = if -strong_sign * sign(b) > 0.0 {
+            ctx.dag.add(sum, term)
+        } else {
+            ctx.dag.sub(sum, term)
+        };
     }
     ctx.define(summed(strong), Def::Explicit(sum), &element.name);
 }
@@ -88,7 +108,11 @@ fn storage(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, output: Var, sta
         missing_law(ctx, element, output);
         return;
     };
-    let (out, other) = if output == Var::F { (Ctx::flow(bond), Ctx::effort(bond)) } else { (Ctx::effort(bond), Ctx::flow(bond)) };
+    let (out, other) = if output == Var::F {
+        (Ctx::flow(bond), Ctx::effort(bond))
+    } else {
+        (Ctx::effort(bond), Ctx::flow(bond))
+    };
     match ctx.state_of[id.index()] {
         Some(StateRef::Integral(_)) => {
             let value = ctx.lower(&law.rhs, &element.name, law.span);
@@ -97,7 +121,11 @@ fn storage(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, output: Var, sta
         Some(StateRef::Dependent(u)) => {
             // The graph imposes `out`; the state follows from the law's inverse, and
             // the conjugate variable is the state's time derivative.
-            let given = if output == Var::F { Expr::Flow(bond) } else { Expr::Effort(bond) };
+            let given = if output == Var::F {
+                Expr::Flow(bond)
+            } else {
+                Expr::Effort(bond)
+            };
             let is_state = |e: &Expr| *e == Expr::State(id);
             let Some(inverse) = invert(&law.rhs, &is_state, given) else {
                 let state_name = if state == Var::P { "p" } else { "q" };
@@ -143,7 +171,11 @@ fn resistor(ctx: &mut Ctx<'_>, id: ElementId, element: &Element) {
         missing_law(ctx, element, output);
         return;
     };
-    let own_output = if output == Var::E { Expr::Effort(bond) } else { Expr::Flow(bond) };
+    let own_output = if output == Var::E {
+        Expr::Effort(bond)
+    } else {
+        Expr::Flow(bond)
+    };
     let is_output = |e: &Expr| *e == own_output;
     if let Some(inverse) = invert(&law.rhs, &is_output, inp.clone()) {
         let value = ctx.lower(&inverse, &element.name, law.span);
@@ -158,7 +190,11 @@ fn resistor(ctx: &mut Ctx<'_>, id: ElementId, element: &Element) {
     };
     let residual = ctx.dag.sub(law_value, input_value);
     ctx.define(out, Def::Implicit(residual), &element.name);
-    let (have, need) = if output == Var::E { ("f", "e") } else { ("e", "f") };
+    let (have, need) = if output == Var::E {
+        ("f", "e")
+    } else {
+        ("e", "f")
+    };
     ctx.diags.push(
         Diagnostic::warning(
             codes::NUMERIC_INVERSION,
@@ -178,7 +214,10 @@ fn source(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, imposed: Var) {
         ctx.diags.push(Diagnostic::error(
             codes::SOURCE_CAUSALITY,
             element.span,
-            format!("source `{}` must impose its {what}, but causality gives it the other way", element.name),
+            format!(
+                "source `{}` must impose its {what}, but causality gives it the other way",
+                element.name
+            ),
         ));
         return;
     }
@@ -187,7 +226,11 @@ fn source(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, imposed: Var) {
         return;
     };
     let value = ctx.lower(&law.rhs, &element.name, law.span);
-    let u = if effort { Ctx::effort(bond) } else { Ctx::flow(bond) };
+    let u = if effort {
+        Ctx::effort(bond)
+    } else {
+        Ctx::flow(bond)
+    };
     ctx.define(u, Def::Explicit(value), &element.name);
 }
 
@@ -199,12 +242,20 @@ fn detector(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, imposed: Var) {
         ctx.diags.push(Diagnostic::error(
             codes::SOURCE_CAUSALITY,
             element.span,
-            format!("detector `{}` must impose a zero {}, but causality gives it the other way", element.name, if effort { "effort" } else { "flow" }),
+            format!(
+                "detector `{}` must impose a zero {}, but causality gives it the other way",
+                element.name,
+                if effort { "effort" } else { "flow" }
+            ),
         ));
         return;
     }
     let zero = ctx.dag.zero();
-    let u = if effort { Ctx::effort(bond) } else { Ctx::flow(bond) };
+    let u = if effort {
+        Ctx::effort(bond)
+    } else {
+        Ctx::flow(bond)
+    };
     ctx.define(u, Def::Explicit(zero), &element.name);
 }
 
@@ -221,9 +272,18 @@ fn two_port(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, gyrator: bool) 
         return;
     };
     let n = ctx.lower(modulus, &element.name, element.span);
-    let (e1, f1, e2, f2) = (Ctx::effort(b1), Ctx::flow(b1), Ctx::effort(b2), Ctx::flow(b2));
+    let (e1, f1, e2, f2) = (
+        Ctx::effort(b1),
+        Ctx::flow(b1),
+        Ctx::effort(b2),
+        Ctx::flow(b2),
+    );
     let name = element.name.as_str();
-    match (gyrator, imposes_effort(ctx, id, b1), imposes_effort(ctx, id, b2)) {
+    match (
+        gyrator,
+        imposes_effort(ctx, id, b1),
+        imposes_effort(ctx, id, b2),
+    ) {
         (false, true, false) => {
             scaled(ctx, e1, e2, n, true, name);
             scaled(ctx, f2, f1, n, true, name);
@@ -245,16 +305,30 @@ fn two_port(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, gyrator: bool) 
             ctx.diags.push(Diagnostic::error(
                 codes::INVALID_CAUSALITY,
                 element.span,
-                format!("the strokes at {kind} `{}` are inconsistent with its law", element.name),
+                format!(
+                    "the strokes at {kind} `{}` are inconsistent with its law",
+                    element.name
+                ),
             ));
         }
     }
 }
 
 /// `target := modulus · source` (or `source / modulus`).
-fn scaled(ctx: &mut Ctx<'_>, target: u32, source: u32, modulus: NodeId, multiply: bool, origin: &str) {
+fn scaled(
+    ctx: &mut Ctx<'_>,
+    target: u32,
+    source: u32,
+    modulus: NodeId,
+    multiply: bool,
+    origin: &str,
+) {
     let s = ctx.var(source);
-    let value = if multiply { ctx.dag.mul(modulus, s) } else { ctx.dag.div(s, modulus) };
+    let value = if multiply {
+        ctx.dag.mul(modulus, s)
+    } else {
+        ctx.dag.div(s, modulus)
+    };
     ctx.define(target, Def::Explicit(value), origin);
 }
 
@@ -269,7 +343,10 @@ fn missing_law(ctx: &mut Ctx<'_>, element: &Element, needed: Var) {
         Diagnostic::error(
             codes::MISSING_LAW,
             element.span,
-            format!("`{}` has no law giving its {var}, which its causality needs", element.name),
+            format!(
+                "`{}` has no law giving its {var}, which its causality needs",
+                element.name
+            ),
         )
         .with_hint(format!("add a law `{var} = …`")),
     );

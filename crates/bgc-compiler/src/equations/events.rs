@@ -10,13 +10,25 @@ use crate::ode::{CmpOp, Node, NodeId, Relation};
 /// when `lhs − rhs = a·t + b` with a non-zero constant `a` and `b` reading only
 /// params: then it is `t op' (−b/a)`, the operator flipped when `a < 0`.
 pub fn relation(dag: &mut Dag, op: CmpOp, lhs: NodeId, rhs: NodeId, origin: String) -> Relation {
-    let plain = Relation { op, lhs, rhs, time: None, origin: origin.clone() };
+    let plain = Relation {
+        op,
+        lhs,
+        rhs,
+        time: None,
+        origin: origin.clone(),
+    };
     if !reads_time_alone(dag, lhs) || !reads_time_alone(dag, rhs) {
         return plain;
     }
     let g = dag.sub(lhs, rhs);
     let mut memo = FastMap::default();
-    let mut by_time = |dag: &mut Dag, node: Node| if node == Node::Time { dag.one() } else { dag.zero() };
+    let mut by_time = |dag: &mut Dag, node: Node| {
+        if node == Node::Time {
+            dag.one()
+        } else {
+            dag.zero()
+        }
+    };
     let slope = derive(dag, g, &mut memo, &mut by_time);
     let Some(a) = dag.constant(slope).filter(|a| *a != 0.0 && a.is_finite()) else {
         return plain;
@@ -27,7 +39,13 @@ pub fn relation(dag: &mut Dag, op: CmpOp, lhs: NodeId, rhs: NodeId, origin: Stri
     let instant = dag.mul(scale, offset);
     let op = if a < 0.0 { flipped(op) } else { op };
     let time = dag.intern(Node::Time);
-    Relation { op, lhs: time, rhs: instant, time: Some(instant), origin }
+    Relation {
+        op,
+        lhs: time,
+        rhs: instant,
+        time: Some(instant),
+        origin,
+    }
 }
 
 /// `a op b` ⇔ `b flipped(op) a`.

@@ -71,7 +71,9 @@ pub fn occurrences(expr: &Expr, is_x: &dyn Fn(&Expr) -> bool) -> usize {
 /// `y = base^n` solved for `base`: the signed root for odd integer `n`, the plain root
 /// for non-integer `n` (whose base must be non-negative anyway); even powers have none.
 fn root(y: Expr, exponent: &Expr) -> Option<Expr> {
-    let Expr::Const(n) = *exponent else { return None };
+    let Expr::Const(n) = *exponent else {
+        return None;
+    };
     if n == 0.0 {
         return None;
     }
@@ -105,21 +107,40 @@ fn invert_signed_power(expr: &Expr, is_x: &dyn Fn(&Expr) -> bool, y: Expr) -> Op
 
 fn power_form(expr: &Expr, is_x: &dyn Fn(&Expr) -> bool) -> Option<PowerForm> {
     if is_x(expr) {
-        return Some(PowerForm { factor: Expr::Const(1.0), odd: true, exponent: 1.0 });
+        return Some(PowerForm {
+            factor: Expr::Const(1.0),
+            odd: true,
+            exponent: 1.0,
+        });
     }
     if occurrences(expr, is_x) == 0 {
-        return Some(PowerForm { factor: expr.clone(), odd: false, exponent: 0.0 });
+        return Some(PowerForm {
+            factor: expr.clone(),
+            odd: false,
+            exponent: 0.0,
+        });
     }
     match expr {
         Expr::Unary(UnOp::Neg, a) => {
             let f = power_form(a, is_x)?;
-            Some(PowerForm { factor: negate(f.factor), ..f })
+            Some(PowerForm {
+                factor: negate(f.factor),
+                ..f
+            })
         }
         Expr::Binary(op @ (BinOp::Mul | BinOp::Div), a, b) => {
             let fa = power_form(a, is_x)?;
             let fb = power_form(b, is_x)?;
-            let exponent = if *op == BinOp::Mul { fa.exponent + fb.exponent } else { fa.exponent - fb.exponent };
-            Some(PowerForm { factor: bin(*op, fa.factor, fb.factor), odd: fa.odd != fb.odd, exponent })
+            let exponent = if *op == BinOp::Mul {
+                fa.exponent + fb.exponent
+            } else {
+                fa.exponent - fb.exponent
+            };
+            Some(PowerForm {
+                factor: bin(*op, fa.factor, fb.factor),
+                odd: fa.odd != fb.odd,
+                exponent,
+            })
         }
         Expr::Binary(BinOp::Pow, a, b) => {
             let Expr::Const(n) = **b else { return None };
@@ -129,22 +150,38 @@ fn power_form(expr: &Expr, is_x: &dyn Fn(&Expr) -> bool) -> Option<PowerForm> {
                 return None;
             }
             let odd = fa.odd && integer && n.rem_euclid(2.0) == 1.0;
-            Some(PowerForm { factor: bin(BinOp::Pow, fa.factor, Expr::Const(n)), odd, exponent: fa.exponent * n })
+            Some(PowerForm {
+                factor: bin(BinOp::Pow, fa.factor, Expr::Const(n)),
+                odd,
+                exponent: fa.exponent * n,
+            })
         }
         Expr::Call(Func::Abs, args) => {
             let f = power_form(&args[0], is_x)?;
-            Some(PowerForm { factor: call(Func::Abs, f.factor), odd: false, exponent: f.exponent })
+            Some(PowerForm {
+                factor: call(Func::Abs, f.factor),
+                odd: false,
+                exponent: f.exponent,
+            })
         }
         Expr::Call(Func::Sign, args) => {
             let f = power_form(&args[0], is_x)?;
-            Some(PowerForm { factor: call(Func::Sign, f.factor), odd: f.odd, exponent: 0.0 })
+            Some(PowerForm {
+                factor: call(Func::Sign, f.factor),
+                odd: f.odd,
+                exponent: 0.0,
+            })
         }
         Expr::Call(Func::Sqrt, args) => {
             let f = power_form(&args[0], is_x)?;
             if f.odd {
                 return None;
             }
-            Some(PowerForm { factor: call(Func::Sqrt, f.factor), odd: false, exponent: f.exponent / 2.0 })
+            Some(PowerForm {
+                factor: call(Func::Sqrt, f.factor),
+                odd: false,
+                exponent: f.exponent / 2.0,
+            })
         }
         _ => None,
     }

@@ -9,7 +9,11 @@ use crate::ode::{JacEntry, Node, NodeId};
 
 /// `defs[k]` is the value of algebraic variable k (`None` for Newton variables, whose
 /// presence means no symbolic Jacobian: the runtime then differences numerically).
-pub fn jacobian(dag: &mut Dag, defs: &[Option<NodeId>], derivatives: &[NodeId]) -> Option<Vec<JacEntry>> {
+pub fn jacobian(
+    dag: &mut Dag,
+    defs: &[Option<NodeId>],
+    derivatives: &[NodeId],
+) -> Option<Vec<JacEntry>> {
     let defs: Vec<NodeId> = defs.iter().copied().collect::<Option<Vec<_>>>()?;
     let mut stamp = vec![u32::MAX; dag.nodes.len()];
     let mut reads: Vec<Vec<u32>> = Vec::with_capacity(defs.len());
@@ -17,14 +21,22 @@ pub fn jacobian(dag: &mut Dag, defs: &[Option<NodeId>], derivatives: &[NodeId]) 
         let states = states_read(dag, def, k as u32, &mut stamp, &reads);
         reads.push(states);
     }
-    let mut chain = Chain { defs: &defs, reads: &reads, partials: FastMap::default() };
+    let mut chain = Chain {
+        defs: &defs,
+        reads: &reads,
+        partials: FastMap::default(),
+    };
     let mut entries = Vec::new();
     for (row, &derivative) in derivatives.iter().enumerate() {
         let pass = (defs.len() + row) as u32;
         for col in states_read(dag, derivative, pass, &mut stamp, &reads) {
             let value = chain.partial(dag, derivative, col);
             if !dag.is_const(value, 0.0) {
-                entries.push(JacEntry { row: row as u32, col, value });
+                entries.push(JacEntry {
+                    row: row as u32,
+                    col,
+                    value,
+                });
             }
         }
     }
@@ -34,7 +46,13 @@ pub fn jacobian(dag: &mut Dag, defs: &[Option<NodeId>], derivatives: &[NodeId]) 
 
 /// The states `root` reads, directly or through variables (`reads` covers every
 /// variable it may read: variables only read earlier ones). Sorted.
-fn states_read(dag: &Dag, root: NodeId, pass: u32, stamp: &mut [u32], reads: &[Vec<u32>]) -> Vec<u32> {
+fn states_read(
+    dag: &Dag,
+    root: NodeId,
+    pass: u32,
+    stamp: &mut [u32],
+    reads: &[Vec<u32>],
+) -> Vec<u32> {
     let mut states = Vec::new();
     let mut stack = vec![root];
     while let Some(id) = stack.pop() {

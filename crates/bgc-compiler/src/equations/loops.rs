@@ -22,7 +22,11 @@ pub enum Block {
     Assign(u32),
     /// Solve `residuals = 0` for `tears` (in the first DAG; residuals read only the
     /// tears and unknowns computed earlier).
-    Newton { tears: Vec<u32>, residuals: Vec<NodeId>, jacobian: Vec<NodeId> },
+    Newton {
+        tears: Vec<u32>,
+        residuals: Vec<NodeId>,
+        jacobian: Vec<NodeId>,
+    },
 }
 
 /// Turn the loop `members` (a strongly connected component) into blocks.
@@ -33,7 +37,10 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &[Vec<u32>], members: &[u32]) -> Vec<
     let mut memo = FastMap::default();
     for &v in &rest {
         let Some(Def::Explicit(def)) = ctx.unknowns[v as usize].def else {
-            panic!("implicit unknown {} was not torn", ctx.unknowns[v as usize].name)
+            panic!(
+                "implicit unknown {} was not torn",
+                ctx.unknowns[v as usize].name
+            )
         };
         let value = substitute(&mut ctx.dag, def, &expanded, &mut memo);
         expanded.insert(v, value);
@@ -46,23 +53,36 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &[Vec<u32>], members: &[u32]) -> Vec<
                 let var = ctx.var(t);
                 ctx.dag.sub(var, value)
             }
-            Some(Def::Implicit(residual)) => substitute(&mut ctx.dag, residual, &expanded, &mut memo),
+            Some(Def::Implicit(residual)) => {
+                substitute(&mut ctx.dag, residual, &expanded, &mut memo)
+            }
             None => panic!("loop member without definition"),
         })
         .collect();
     let jacobian = jacobian(&mut ctx.dag, &residuals, &tears);
-    let names = tears.iter().map(|&t| format!("`{}`", ctx.unknowns[t as usize].name)).collect::<Vec<_>>().join(", ");
+    let names = tears
+        .iter()
+        .map(|&t| format!("`{}`", ctx.unknowns[t as usize].name))
+        .collect::<Vec<_>>()
+        .join(", ");
     let span = element_span(ctx, &ctx.unknowns[tears[0] as usize].origin.clone());
     let differential = members.iter().any(|&m| {
-        matches!(ctx.unknowns[m as usize].kind, UnknownKind::Derivative(_) | UnknownKind::DependentState(_))
+        matches!(
+            ctx.unknowns[m as usize].kind,
+            UnknownKind::Derivative(_) | UnknownKind::DependentState(_)
+        )
     });
-    let affine = jacobian.iter().all(|&entry| !reads_any(&ctx.dag, entry, &tears));
+    let affine = jacobian
+        .iter()
+        .all(|&entry| !reads_any(&ctx.dag, entry, &tears));
     let mut blocks = Vec::with_capacity(members.len());
     if affine && tears.len() <= MAX_SYMBOLIC_TEARS {
         let zeros: FastMap<u32, NodeId> = tears.iter().map(|&t| (t, ctx.dag.zero())).collect();
         let mut zero_memo = FastMap::default();
-        let offsets: Vec<NodeId> =
-            residuals.iter().map(|&r| substitute(&mut ctx.dag, r, &zeros, &mut zero_memo)).collect();
+        let offsets: Vec<NodeId> = residuals
+            .iter()
+            .map(|&r| substitute(&mut ctx.dag, r, &zeros, &mut zero_memo))
+            .collect();
         let Some(solution) = solve_linear(&mut ctx.dag, &jacobian, &offsets) else {
             ctx.diags.push(Diagnostic::error(
                 codes::SINGULAR_LOOP,
@@ -79,7 +99,10 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &[Vec<u32>], members: &[u32]) -> Vec<
             ctx.diags.push(Diagnostic::note(
                 codes::LOOP_SOLVED,
                 span,
-                format!("algebraic loop of {} variables solved symbolically for {names}", members.len()),
+                format!(
+                    "algebraic loop of {} variables solved symbolically for {names}",
+                    members.len()
+                ),
             ));
         }
     } else {
@@ -87,11 +110,18 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &[Vec<u32>], members: &[u32]) -> Vec<
             Diagnostic::note(
                 codes::LOOP_NEWTON,
                 span,
-                format!("algebraic loop of {} variables solved by Newton iteration on {names}", members.len()),
+                format!(
+                    "algebraic loop of {} variables solved by Newton iteration on {names}",
+                    members.len()
+                ),
             )
             .with_note("the loop is not affine in its tearing variables"),
         );
-        blocks.push(Block::Newton { tears: tears.clone(), residuals, jacobian });
+        blocks.push(Block::Newton {
+            tears: tears.clone(),
+            residuals,
+            jacobian,
+        });
     }
     blocks.extend(rest.into_iter().map(Block::Assign));
     blocks
@@ -112,27 +142,59 @@ fn tear(ctx: &Ctx<'_>, deps: &[Vec<u32>], members: &[u32]) -> (Vec<u32>, Vec<u32
             if torn[i] {
                 return Vec::new();
             }
-            deps[members[i] as usize].iter().filter_map(|d| local.get(d).copied()).filter(|&j| !torn[j]).collect()
+            deps[members[i] as usize]
+                .iter()
+                .filter_map(|d| local.get(d).copied())
+                .filter(|&j| !torn[j])
+                .collect()
         };
         let order = components(members.len(), &successors);
-        let cyclic = order.iter().find(|c| c.len() > 1 || successors(c[0]).contains(&c[0]));
+        let cyclic = order
+            .iter()
+            .find(|c| c.len() > 1 || successors(c[0]).contains(&c[0]));
         let Some(cycle) = cyclic else {
-            let tears = members.iter().zip(&torn).filter(|(_, t)| **t).map(|(&m, _)| m).collect();
-            let rest = order.into_iter().flatten().filter(|&i| !torn[i]).map(|i| members[i]).collect();
+            let tears = members
+                .iter()
+                .zip(&torn)
+                .filter(|(_, t)| **t)
+                .map(|(&m, _)| m)
+                .collect();
+            let rest = order
+                .into_iter()
+                .flatten()
+                .filter(|&i| !torn[i])
+                .map(|i| members[i])
+                .collect();
             return (tears, rest);
         };
-        let readers = |i: usize| cycle.iter().filter(|&&j| successors(j).contains(&i)).count();
+        let readers = |i: usize| {
+            cycle
+                .iter()
+                .filter(|&&j| successors(j).contains(&i))
+                .count()
+        };
         let best = cycle
             .iter()
             .copied()
-            .max_by_key(|&i| (ctx.unknowns[members[i] as usize].of_resistor, readers(i), std::cmp::Reverse(i)))
+            .max_by_key(|&i| {
+                (
+                    ctx.unknowns[members[i] as usize].of_resistor,
+                    readers(i),
+                    std::cmp::Reverse(i),
+                )
+            })
             .expect("a cycle has members");
         torn[best] = true;
     }
 }
 
 /// Replace `Var(u)` by `values[u]` where given.
-fn substitute(dag: &mut Dag, root: NodeId, values: &FastMap<u32, NodeId>, memo: &mut FastMap<NodeId, NodeId>) -> NodeId {
+fn substitute(
+    dag: &mut Dag,
+    root: NodeId,
+    values: &FastMap<u32, NodeId>,
+    memo: &mut FastMap<NodeId, NodeId>,
+) -> NodeId {
     // Memo entries stay valid while `values` only grows with unknowns not yet read
     // (members are expanded in causal order).
     let mut leaf = |_: &mut Dag, node: Node| match node {
@@ -148,7 +210,13 @@ fn jacobian(dag: &mut Dag, residuals: &[NodeId], tears: &[u32]) -> Vec<NodeId> {
     for &r in residuals {
         for &t in tears {
             let mut memo = FastMap::default();
-            let mut leaf = |dag: &mut Dag, node: Node| if node == Node::Var(t) { dag.one() } else { dag.zero() };
+            let mut leaf = |dag: &mut Dag, node: Node| {
+                if node == Node::Var(t) {
+                    dag.one()
+                } else {
+                    dag.zero()
+                }
+            };
             entries.push(derive(dag, r, &mut memo, &mut leaf));
         }
     }
@@ -184,16 +252,20 @@ fn solve_linear(dag: &mut Dag, a: &[NodeId], b: &[NodeId]) -> Option<Vec<NodeId>
         .collect();
     for c in 0..n {
         let candidates = (c..n).filter(|&r| !dag.is_const(m[r][c], 0.0));
-        let pivot = candidates.clone().find(|&r| dag.constant(m[r][c]).is_some()).or_else(|| candidates.clone().next())?;
+        let pivot = candidates
+            .clone()
+            .find(|&r| dag.constant(m[r][c]).is_some())
+            .or_else(|| candidates.clone().next())?;
         m.swap(c, pivot);
         for r in c + 1..n {
             if dag.is_const(m[r][c], 0.0) {
                 continue;
             }
             let factor = dag.div(m[r][c], m[c][c]);
-            for j in c..=n {
-                let scaled = dag.mul(factor, m[c][j]);
-                m[r][j] = dag.sub(m[r][j], scaled);
+            let pivot_row = m[c].clone();
+            for (entry, &above) in m[r].iter_mut().zip(&pivot_row).skip(c) {
+                let scaled = dag.mul(factor, above);
+                *entry = dag.sub(*entry, scaled);
             }
         }
     }

@@ -41,8 +41,15 @@ pub use dag::fold;
 /// warnings for what was done (loops solved, laws inverted numerically, dependent
 /// storage eliminated) and errors only where no solution exists; the system is `None`
 /// exactly when there is an error.
-pub fn generate(graph: &BondGraph, assignment: &Assignment) -> (Option<ode::System>, Vec<Diagnostic>) {
-    assert_eq!(assignment.effort_by.len(), graph.bonds.len(), "assignment does not match the graph");
+pub fn generate(
+    graph: &BondGraph,
+    assignment: &Assignment,
+) -> (Option<ode::System>, Vec<Diagnostic>) {
+    assert_eq!(
+        assignment.effort_by.len(),
+        graph.bonds.len(),
+        "assignment does not match the graph"
+    );
     let mut ctx = Ctx::new(graph, assignment);
     storage::classify(&mut ctx);
     element_laws::define_all(&mut ctx);
@@ -66,7 +73,9 @@ pub fn generate(graph: &BondGraph, assignment: &Assignment) -> (Option<ode::Syst
 /// The unknowns in causal order, loops resolved.
 fn order(ctx: &mut Ctx<'_>) -> Vec<Block> {
     let deps = sort::dependencies(ctx);
-    let undefined: Vec<usize> = (0..ctx.unknowns.len()).filter(|&u| ctx.unknowns[u].def.is_none()).collect();
+    let undefined: Vec<usize> = (0..ctx.unknowns.len())
+        .filter(|&u| ctx.unknowns[u].def.is_none())
+        .collect();
     if let Some(&u) = undefined.first() {
         let name = ctx.unknowns[u].name.clone();
         ctx.diags.push(Diagnostic::error(
@@ -84,7 +93,10 @@ fn order(ctx: &mut Ctx<'_>) -> Vec<Block> {
         let single = members.len() == 1;
         if single
             && !sort::is_self_loop(&deps, component[0])
-            && matches!(ctx.unknowns[component[0]].def, Some(context::Def::Explicit(_)))
+            && matches!(
+                ctx.unknowns[component[0]].def,
+                Some(context::Def::Explicit(_))
+            )
         {
             blocks.push(Block::Assign(members[0]));
         } else {

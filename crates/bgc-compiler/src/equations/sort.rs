@@ -14,14 +14,22 @@ pub fn dependencies(ctx: &Ctx<'_>) -> Vec<Vec<u32>> {
         .iter()
         .enumerate()
         .map(|(u, unknown)| match unknown.def {
-            Some(Def::Explicit(root) | Def::Implicit(root)) => read_vars(&ctx.dag, root, u as u32, &mut stamp, &mut stack),
+            Some(Def::Explicit(root) | Def::Implicit(root)) => {
+                read_vars(&ctx.dag, root, u as u32, &mut stamp, &mut stack)
+            }
             None => Vec::new(),
         })
         .collect()
 }
 
 /// The distinct `Var` leaves under `root`; `stamp` marks nodes seen in this pass.
-pub fn read_vars(dag: &Dag, root: NodeId, pass: u32, stamp: &mut [u32], stack: &mut Vec<NodeId>) -> Vec<u32> {
+pub fn read_vars(
+    dag: &Dag,
+    root: NodeId,
+    pass: u32,
+    stamp: &mut [u32],
+    stack: &mut Vec<NodeId>,
+) -> Vec<u32> {
     let mut vars = Vec::new();
     stack.push(root);
     while let Some(id) = stack.pop() {

@@ -29,7 +29,9 @@ pub fn classify(ctx: &mut Ctx<'_>) {
             ElementKind::Df => (StateKind::DetectorFlow, "q"),
             _ => continue,
         };
-        let Some(&bond) = element.ports.first() else { continue };
+        let Some(&bond) = element.ports.first() else {
+            continue;
+        };
         let imposes_effort = ctx.assignment.imposes_effort(graph, id, bond);
         let name = format!("{}.{suffix}", element.name);
         let (integral, derivative) = match kind {
@@ -39,7 +41,12 @@ pub fn classify(ctx: &mut Ctx<'_>) {
             StateKind::DetectorFlow => (true, Ctx::flow(bond)),
         };
         ctx.state_of[i] = Some(if integral {
-            ctx.states.push(StateDraft { element: id, name, kind, derivative });
+            ctx.states.push(StateDraft {
+                element: id,
+                name,
+                kind,
+                derivative,
+            });
             StateRef::Integral(ctx.states.len() as u32 - 1)
         } else {
             let u = ctx.push_unknown(Unknown {
@@ -61,7 +68,11 @@ pub fn time_derivative(ctx: &mut Ctx<'_>, u: u32) -> u32 {
     time_derivative_in(&mut ctx.unknowns, &mut ctx.derivative_of, u)
 }
 
-fn time_derivative_in(unknowns: &mut Vec<Unknown>, derivative_of: &mut FastMap<u32, u32>, u: u32) -> u32 {
+fn time_derivative_in(
+    unknowns: &mut Vec<Unknown>,
+    derivative_of: &mut FastMap<u32, u32>,
+    u: u32,
+) -> u32 {
     if let Some(&d) = derivative_of.get(&u) {
         return d;
     }
@@ -147,5 +158,9 @@ fn define_one(ctx: &mut Ctx<'_>, d: u32, u: u32) {
 
 /// The span of the element named `name` (for messages about derived unknowns).
 pub fn element_span(ctx: &Ctx<'_>, name: &str) -> bgc_parser::Span {
-    ctx.graph.elements.iter().find(|e| e.name == name).map_or(ctx.graph.span, |e| e.span)
+    ctx.graph
+        .elements
+        .iter()
+        .find(|e| e.name == name)
+        .map_or(ctx.graph.span, |e| e.span)
 }
