@@ -1,5 +1,11 @@
-//! The pest parser generated from `grammar.pest`, and the translation of its errors
+//! The pest parsers generated from `grammar.pest`, and the translation of their errors
 //! into `P001` diagnostics that name what was expected in words, never as rule names.
+//!
+//! Parsing runs on `grammar_fast.pest` (punctuation rules silent, so the tree holds only
+//! what lowering reads). When it fails, the same text is parsed again with
+//! `grammar.pest`, whose punctuation rules are named, so the error can say "expected
+//! `;`". The two grammars accept the same language: a test regenerates the fast one
+//! from the other and checks they agree.
 
 use pest::Parser as _;
 use pest::error::{Error, ErrorVariant, InputLocation};
@@ -9,20 +15,68 @@ use crate::codes;
 use crate::diag::Diagnostic;
 use crate::span::{FileId, Span};
 
-#[derive(pest_derive::Parser)]
-#[grammar = "grammar.pest"]
-struct BgParser;
+pub(crate) use fast::Rule;
+
+mod fast {
+    #[derive(pest_derive::Parser)]
+    #[grammar = "grammar_fast.pest"]
+    pub(super) struct FastParser;
+}
+
+mod detailed {
+    #[derive(pest_derive::Parser)]
+    #[grammar = "grammar.pest"]
+    pub(super) struct DetailedParser;
+}
+
+use detailed::Rule as Named;
+
+/// The punctuation rules that `grammar_fast.pest` makes silent.
+#[cfg(test)]
+const SILENT_IN_FAST: [&str; 13] = [
+    "semi", "comma", "colon", "dcolon", "assign", "arrow", "lparen", "rparen", "lbrace", "rbrace",
+    "lbracket", "rbracket", "unit_pow",
+];
+
+/// `grammar_fast.pest` as derived from `grammar.pest`.
+#[cfg(test)]
+pub(crate) fn fast_grammar(detailed: &str) -> String {
+    let mut out = String::from(
+        "// GENERATED from grammar.pest by `grammar::fast_grammar` (run the parser's unit tests\n\
+         // with UPDATE_EXPECT=1 to regenerate); punctuation rules are silent here. Do not edit.\n",
+    );
+    for line in detailed.lines() {
+        let name = line.split_whitespace().next().unwrap_or("");
+        if SILENT_IN_FAST.contains(&name) {
+            out.push_str(&line.replacen("= {", "= _{", 1));
+        } else {
+            out.push_str(line);
+        }
+        out.push('\n');
+    }
+    out
+}
 
 /// Parses a whole file into its `file` pair.
 pub(crate) fn parse_file(text: &str, file: FileId) -> Result<Pair<'_, Rule>, Diagnostic> {
-    let mut pairs =
-        BgParser::parse(Rule::file, text).map_err(|err| syntax_error(text, file, &err))?;
-    Ok(pairs
-        .next()
-        .expect("the `file` rule yields exactly one pair"))
+    match fast::FastParser::parse(Rule::file, text) {
+        Ok(mut pairs) => Ok(pairs
+            .next()
+            .expect("the `file` rule yields exactly one pair")),
+        Err(fast_err) => Err(match detailed::DetailedParser::parse(Named::file, text) {
+            Err(err) => syntax_error(text, file, &err),
+            // Cannot happen while the grammars agree; report the fast parser's position.
+            Ok(_) => {
+                let pos = match fast_err.location {
+                    InputLocation::Pos(pos) | InputLocation::Span((pos, _)) => pos,
+                };
+                Diagnostic::error(codes::SYNTAX, Span::new(file, pos, pos), "syntax error")
+            }
+        }),
+    }
 }
 
-fn syntax_error(text: &str, file: FileId, err: &Error<Rule>) -> Diagnostic {
+fn syntax_error(text: &str, file: FileId, err: &Error<Named>) -> Diagnostic {
     let pos = match err.location {
         InputLocation::Pos(pos) => pos,
         InputLocation::Span((start, _)) => start,
@@ -119,7 +173,7 @@ const KEYWORDS: [&str; 15] = [
 
 /// Phrases for the rules pest says it expected, grouped so a statement position reads
 /// "a statement or `}`" rather than listing a dozen keywords.
-fn expected_phrase(positives: &[Rule]) -> String {
+fn expected_phrase(positives: &[Named]) -> String {
     let mut phrases: Vec<&str> = Vec::new();
     for &rule in positives {
         let phrase = describe(rule);
@@ -153,71 +207,78 @@ const EXPRESSION: &str = "an expression";
 const NAME: &str = "a name";
 const END: &str = "end of file";
 
-fn describe(rule: Rule) -> &'static str {
+fn describe(rule: Named) -> &'static str {
     match rule {
-        Rule::EOI => END,
+        Named::EOI => END,
         // pest names the whole file when several item alternatives fail at its start.
-        Rule::file => ITEM,
-        Rule::kw_use | Rule::kw_fn | Rule::kw_model | Rule::kw_capsule => ITEM,
-        Rule::use_item | Rule::fn_item | Rule::component => ITEM,
-        Rule::kw_port | Rule::kw_param | Rule::kw_input | Rule::kw_output | Rule::kw_experiment => {
-            STATEMENT
-        }
-        Rule::port_stmt | Rule::param_stmt | Rule::input_stmt | Rule::output_stmt => STATEMENT,
-        Rule::experiment | Rule::decl | Rule::bonds | Rule::kind | Rule::junction_kind => STATEMENT,
-        Rule::ident | Rule::keyword => NAME,
-        Rule::use_module => "a module path",
-        Rule::use_list => "`{`",
-        Rule::integer => "a port number",
-        Rule::port_ref => "a port reference",
-        Rule::expr | Rule::if_head | Rule::kw_if | Rule::neg | Rule::not => EXPRESSION,
-        Rule::quantity | Rule::number | Rule::call | Rule::path | Rule::paren => EXPRESSION,
-        Rule::or | Rule::and | Rule::le | Rule::ge | Rule::lt | Rule::gt | Rule::eq | Rule::ne => {
-            "an operator"
-        }
-        Rule::add | Rule::sub | Rule::mul | Rule::div | Rule::pow => "an operator",
-        Rule::kw_then => "`then`",
-        Rule::kw_else => "`else`",
-        Rule::semi => "`;`",
-        Rule::comma => "`,`",
-        Rule::colon => "`:`",
-        Rule::dcolon => "`::`",
-        Rule::assign => "`=`",
-        Rule::arrow => "`->`",
-        Rule::lparen | Rule::fn_params | Rule::decl_args => "`(`",
-        Rule::rparen => "`)`",
-        Rule::lbrace | Rule::decl_laws => "`{`",
-        Rule::rbrace => "`}`",
-        Rule::lbracket | Rule::unit => "a unit `[…]`",
-        Rule::rbracket => "`]`",
-        Rule::unit_factor | Rule::unit_name => "a unit name",
-        Rule::unit_mul => "`*`",
-        Rule::unit_div => "`/`",
-        Rule::unit_pow => "`^`",
-        Rule::unit_power => "an integer power",
-        Rule::setting => "a setting `name = value`",
-        Rule::string | Rule::string_body => "a string",
-        Rule::arg => "an argument `name = value`",
-        Rule::law => "a law `name = expression`",
+        Named::file => ITEM,
+        Named::kw_use | Named::kw_fn | Named::kw_model | Named::kw_capsule => ITEM,
+        Named::use_item | Named::fn_item | Named::component => ITEM,
+        Named::kw_port
+        | Named::kw_param
+        | Named::kw_input
+        | Named::kw_output
+        | Named::kw_experiment => STATEMENT,
+        Named::port_stmt | Named::param_stmt | Named::input_stmt | Named::output_stmt => STATEMENT,
+        Named::experiment | Named::decl | Named::bonds | Named::kind => STATEMENT,
+        Named::ident | Named::keyword => NAME,
+        Named::use_module => "a module path",
+        Named::use_list => "`{`",
+        Named::integer => "a port number",
+        Named::port_ref => "a port reference",
+        Named::expr | Named::if_head | Named::kw_if | Named::neg | Named::not => EXPRESSION,
+        Named::quantity | Named::number | Named::call | Named::path | Named::paren => EXPRESSION,
+        Named::or
+        | Named::and
+        | Named::le
+        | Named::ge
+        | Named::lt
+        | Named::gt
+        | Named::eq
+        | Named::ne => "an operator",
+        Named::add | Named::sub | Named::mul | Named::div | Named::pow => "an operator",
+        Named::kw_then => "`then`",
+        Named::kw_else => "`else`",
+        Named::semi => "`;`",
+        Named::comma => "`,`",
+        Named::colon => "`:`",
+        Named::dcolon => "`::`",
+        Named::assign => "`=`",
+        Named::arrow => "`->`",
+        Named::lparen | Named::fn_params | Named::decl_args => "`(`",
+        Named::rparen => "`)`",
+        Named::lbrace | Named::decl_laws => "`{`",
+        Named::rbrace => "`}`",
+        Named::lbracket | Named::unit => "a unit `[…]`",
+        Named::rbracket => "`]`",
+        Named::unit_factor | Named::unit_name => "a unit name",
+        Named::unit_mul => "`*`",
+        Named::unit_div => "`/`",
+        Named::unit_pow => "`^`",
+        Named::unit_power => "an integer power",
+        Named::setting => "a setting `name = value`",
+        Named::string | Named::string_body => "a string",
+        Named::arg => "an argument `name = value`",
+        Named::law => "a law `name = expression`",
         // Silent rules never reach an error report.
-        Rule::WHITESPACE | Rule::COMMENT | Rule::item | Rule::ident_char => "valid syntax",
-        Rule::stmt | Rule::prefix | Rule::infix | Rule::primary => "valid syntax",
+        Named::WHITESPACE | Named::COMMENT | Named::item | Named::ident_char => "valid syntax",
+        Named::stmt | Named::prefix | Named::infix | Named::primary => "valid syntax",
     }
 }
 
-fn hint(text: &str, pos: usize, positives: &[Rule], found: &Found) -> Option<String> {
-    if found.keyword && positives.contains(&Rule::ident) {
+fn hint(text: &str, pos: usize, positives: &[Named], found: &Found) -> Option<String> {
+    if found.keyword && positives.contains(&Named::ident) {
         return Some(format!(
             "{} is reserved and cannot be used as a name",
             found.what
         ));
     }
-    if found.what == "`=`" && positives.iter().any(|r| matches!(r, Rule::eq | Rule::lt)) {
+    if found.what == "`=`" && positives.iter().any(|r| matches!(r, Named::eq | Named::lt)) {
         return Some("to compare, write `==`".to_string());
     }
     let before = text.get(..pos).unwrap_or("");
     let starts_line = before.trim_end_matches([' ', '\t', '\r']).ends_with('\n');
-    if positives.contains(&Rule::semi) && starts_line {
+    if positives.contains(&Named::semi) && starts_line {
         return Some("is a `;` missing at the end of the previous line?".to_string());
     }
     None

@@ -59,7 +59,8 @@ pub(crate) fn lower_file(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Result<File, Di
     Ok(File { items, span })
 }
 
-/// The children of `pair` that carry meaning: punctuation and keywords are dropped.
+/// The children of `pair` that carry meaning: keywords are dropped (punctuation is
+/// silent in the grammar the tree comes from).
 fn children<'i>(pair: Pair<'i, Rule>) -> impl Iterator<Item = Pair<'i, Rule>> {
     pair.into_inner().filter(|p| !is_token(p.as_rule()))
 }
@@ -67,19 +68,7 @@ fn children<'i>(pair: Pair<'i, Rule>) -> impl Iterator<Item = Pair<'i, Rule>> {
 fn is_token(rule: Rule) -> bool {
     matches!(
         rule,
-        Rule::semi
-            | Rule::comma
-            | Rule::colon
-            | Rule::dcolon
-            | Rule::assign
-            | Rule::arrow
-            | Rule::lparen
-            | Rule::rparen
-            | Rule::lbrace
-            | Rule::rbrace
-            | Rule::lbracket
-            | Rule::rbracket
-            | Rule::kw_use
+        Rule::kw_use
             | Rule::kw_fn
             | Rule::kw_model
             | Rule::kw_capsule

@@ -63,3 +63,11 @@ fn check_exprs(exprs: &[&str], expect: Expect) {
     };
     expect.assert_eq(&shown);
 }
+
+/// `grammar_fast.pest` is `grammar.pest` with punctuation silent; regenerate on change.
+#[test]
+fn fast_grammar_is_generated_from_the_named_one() {
+    let named = include_str!("grammar.pest");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/grammar_fast.pest");
+    expect_test::expect_file![path].assert_eq(&crate::grammar::fast_grammar(named));
+}

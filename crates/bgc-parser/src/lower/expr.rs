@@ -223,7 +223,7 @@ fn lower_unit_factor(
     ctx: &Ctx<'_>,
 ) -> Result<UnitFactor, Diagnostic> {
     let span = ctx.span(&pair);
-    let mut parts = pair.into_inner().filter(|p| p.as_rule() != Rule::unit_pow);
+    let mut parts = pair.into_inner();
     let name: Ident = ctx.ident(&parts.next().expect("grammar: a unit factor has a name"));
     let power = match parts.next() {
         Some(power) => power.as_str().parse::<i32>().ok(),

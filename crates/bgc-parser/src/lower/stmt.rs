@@ -103,13 +103,7 @@ fn lower_decl(
 ) -> Result<Decl, Diagnostic> {
     let span = ctx.span(&pair);
     let mut parts = children(pair);
-    let kind_pair = parts.next().expect("grammar: a declaration has a kind");
-    let kind = ctx.ident(
-        &kind_pair
-            .into_inner()
-            .next()
-            .expect("grammar: a kind is a word"),
-    );
+    let kind = ctx.ident(&parts.next().expect("grammar: a declaration has a kind"));
     let name = ctx.ident(&parts.next().expect("grammar: a declaration has a name"));
     let mut args = Vec::new();
     let mut laws = Vec::new();
