@@ -295,5 +295,6 @@ mod tests {
         for (g, e) in grid.iter().zip(expected) {
             assert!((g - e).abs() < 1e-9 * e);
         }
+        assert_eq!((grid[0], grid[3]), (1.0, 1000.0));
     }
 }

@@ -31,7 +31,7 @@ pub struct Incomplete {
 /// (`1e-12` rather than eleven zeros and a one), as Rust's `{:?}` does.
 pub fn fmt_number(x: f64) -> String {
     let magnitude = x.abs();
-    if magnitude != 0.0 && magnitude.is_finite() && !(1e-5..1e16).contains(&magnitude) {
+    if magnitude != 0.0 && magnitude.is_finite() && !(1e-4..1e16).contains(&magnitude) {
         format!("{x:e}")
     } else {
         x.to_string()

@@ -48,7 +48,12 @@ pub fn format_item(item: &ItemDoc) -> String {
         if let Some(default) = &p.default {
             let _ = write!(line, " = {default}");
         }
-        if let Some(unit) = &p.unit {
+        // A default written with a unit already shows it (`20 [kN/m]`).
+        if let Some(unit) = p
+            .unit
+            .as_ref()
+            .filter(|_| !p.default.as_ref().is_some_and(|d| d.contains('[')))
+        {
             let _ = write!(line, " [{unit}]");
         }
         if let Some(doc) = &p.doc {

@@ -93,7 +93,7 @@ fn add_hook(graph: &mut BondGraph, input: &str) -> Result<Option<String>, CliErr
     let element = &graph.elements[index];
     let Some(var) = source_var(element.kind) else {
         return Err(CliError::usage(format!(
-            "`{input}` is a {} element; --input needs a source (Se, Sf, MSe, MSf)",
+            "`{input}` is an element of kind {}; --input needs a source (Se, Sf, MSe, MSf)",
             element.kind.as_str()
         )));
     };
