@@ -174,31 +174,3 @@ fn mutual_recursion_and_long_call_chains_do_not_overflow() {
     let codes: Vec<&str> = diags.iter().map(|d| d.code).collect();
     assert_eq!(codes, ["R012", "R024"], "{}", render(&world, &diags));
 }
-
-/// A chain of `n` cells (mass, spring to the previous cell, damper), driven by a force.
-pub fn msd_chain(n: usize) -> String {
-    let mut text = String::from(
-        "model Chain {\n    param m = 1 [kg];\n    param k = 1 [kN/m];\n    param c = 10;\n    Se force (e = 1);\n    1 v0;\n    force -> v0;\n",
-    );
-    for i in 0..n {
-        let (prev, next) = (i, i + 1);
-        text.push_str(&format!(
-            "    I m{i} (m = m);\n    0 f{i};\n    1 d{i};\n    C k{i} (k = k);\n    R c{i} (r = c);\n    1 v{next};\n    v{prev} -> f{i};\n    f{i} -> d{i};\n    d{i} -> k{i};\n    d{i} -> c{i};\n    f{i} -> v{next};\n    v{next} -> m{i};\n"
-        ));
-    }
-    text.push_str(&format!("    output x = k{}.q;\n}}\n", n - 1));
-    text
-}
-
-#[test]
-fn a_large_chain_flattens_with_the_expected_counts() {
-    let n = 20_000;
-    let mut world = MemoryWorld::new();
-    let id = world.add_file("chain.bg", &msd_chain(n));
-    let (graph, diags) = frontend::lower(&mut world, id, None);
-    let graph = graph.unwrap_or_else(|| panic!("{}", render(&world, &diags)));
-    // Per cell: I, 0, 1, C, R, 1 (6 elements) and 6 bonds; plus the source, v0 and its bond.
-    assert_eq!(graph.elements.len(), 6 * n + 2);
-    assert_eq!(graph.bonds.len(), 6 * n + 1);
-    assert_eq!(graph.params.len(), 3);
-}

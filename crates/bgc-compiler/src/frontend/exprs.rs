@@ -91,7 +91,7 @@ impl<'a> Flattener<'a> {
             } => match units::to_si(*value, unit) {
                 Ok(value) => Expr::Const(value),
                 Err(diag) => {
-                    self.diags.push(diag);
+                    self.diags.push(*diag);
                     POISON
                 }
             },

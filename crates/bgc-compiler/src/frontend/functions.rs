@@ -9,6 +9,9 @@ use bgc_parser::ast::{self, ExprKind, Item};
 use super::codes;
 use super::imports::{ItemRef, Modules};
 
+/// A function: (module, item index).
+type FnKey = (usize, usize);
+
 /// The functions a body calls, resolved in the defining module.
 fn callees(modules: &Modules, module: usize, expr: &ast::Expr, out: &mut Vec<(usize, usize)>) {
     match &expr.kind {
@@ -61,7 +64,8 @@ pub fn recursive_functions(
         if state.get(&root).copied().unwrap_or(0) != 0 {
             continue;
         }
-        let mut stack: Vec<((usize, usize), Vec<(usize, usize)>, usize)> = Vec::new();
+        // (function, its callees, the next callee to visit)
+        let mut stack: Vec<(FnKey, Vec<FnKey>, usize)> = Vec::new();
         let mut out = Vec::new();
         callees(
             modules,

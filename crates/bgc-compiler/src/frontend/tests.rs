@@ -3,7 +3,7 @@
 use expect_test::{Expect, expect};
 
 use super::{lower, print_graph};
-use crate::graph::{BondGraph, Expr};
+use crate::graph::BondGraph;
 use crate::memory_world::MemoryWorld;
 use crate::world::World;
 
@@ -646,4 +646,71 @@ fn item_kind_misuse() {
         R019 4:68 C `c` needs a stiffness `k` or compliance `c`
     "#]]
     .assert_eq(&diags);
+}
+
+#[test]
+fn reversed_port_bond_hint_shows_the_right_spelling() {
+    let main = format!(
+        "{STRUT}\nmodel M {{ Sf g (f = 0); Spring s; 1 body; I m (m = 1); g -> s.a; body -> s.b; body -> m; }}"
+    );
+    let mut world = MemoryWorld::new();
+    let id = world.add_file("main.bg", &main);
+    let (_, diags) = lower(&mut world, id, None);
+    let reversed = diags
+        .iter()
+        .find(|d| d.code == "R026")
+        .expect("a reversed-bond error");
+    assert_eq!(reversed.hint.as_deref(), Some("write `s.b -> body`"));
+}
+
+#[test]
+fn wrong_argument_message_lists_the_allowed_ones() {
+    let (_, diags) = run("model M { Se s (e = 1); I x (k = 1); s -> x; }", &[], None);
+    assert!(
+        diags.contains("R016 1:30 I has no argument `k`; expected `m` or `p0`"),
+        "{diags}"
+    );
+}
+
+#[test]
+fn library_items_lists_docs_ports_and_params() {
+    let mut world = MemoryWorld::new();
+    let id = world.add_file(
+        "lib.bg",
+        &format!("{STRUT}\n/// Doubles.\nfn double(x) = 2 * x;"),
+    );
+    let (items, diags) = super::library_items(&mut world, id);
+    assert!(diags.is_empty(), "{diags:?}");
+    let names: Vec<&str> = items.iter().map(|i| i.name.as_str()).collect();
+    assert_eq!(names, ["Spring", "double"]);
+    let spring = &items[0];
+    assert_eq!(
+        spring.doc.as_deref().map(str::trim),
+        Some("A spring between two bodies.")
+    );
+    let ports: Vec<(&str, Option<bool>)> = spring
+        .ports
+        .iter()
+        .map(|p| (p.name.as_str(), p.enters))
+        .collect();
+    assert_eq!(ports, [("a", Some(true)), ("b", Some(false))]);
+    assert_eq!(spring.params[0].default.as_deref(), Some("2 [kN/m]"));
+    assert_eq!(spring.params[0].unit.as_deref(), Some("kN/m"));
+    assert_eq!(spring.inputs[0].value.as_deref(), Some("1"));
+    let outputs: Vec<&str> = spring.outputs.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(outputs, ["x", "force"]);
+    assert_eq!(items[1].fn_params, ["x"]);
+}
+
+#[test]
+fn noevent_takes_one_argument_and_source_orientation_warns() {
+    let (graph, diags) = run(
+        "model M { MSe s (e = noevent(t < 1, 2)); R r (r = 1); r -> s; }",
+        &[],
+        None,
+    );
+    assert!(graph.is_none());
+    let codes: Vec<&str> = diags.lines().map(|l| &l[..4]).collect();
+    // The arity error, then one warning for each end: out of R, into MSe.
+    assert_eq!(codes, ["R011", "R034", "R034"], "{diags}");
 }

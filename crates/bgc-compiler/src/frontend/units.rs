@@ -115,7 +115,7 @@ fn known_names() -> Vec<String> {
 }
 
 /// The SI factor of a bracketed unit; an unknown name is a diagnostic at that name.
-pub fn si_factor(unit: &Unit) -> Result<f64, Diagnostic> {
+pub fn si_factor(unit: &Unit) -> Result<f64, Box<Diagnostic>> {
     let mut decimal = 0i32;
     let mut numerator = 1.0f64;
     let mut denominator = 1.0f64;
@@ -136,7 +136,7 @@ pub fn si_factor(unit: &Unit) -> Result<f64, Diagnostic> {
             } else {
                 diag.with_hint(format!("did you mean {}?", matches.join(", ")))
             };
-            return Err(diag);
+            return Err(Box::new(diag));
         };
         let power = factor.power;
         decimal += scale.decimal * power;
@@ -156,7 +156,7 @@ pub fn si_factor(unit: &Unit) -> Result<f64, Diagnostic> {
 }
 
 /// `value [unit]` in SI.
-pub fn to_si(value: f64, unit: &Unit) -> Result<f64, Diagnostic> {
+pub fn to_si(value: f64, unit: &Unit) -> Result<f64, Box<Diagnostic>> {
     let factor = si_factor(unit)?;
     // Multiplying by the power of ten first keeps `16 [kN/m]` exactly 16000.
     Ok(value * factor)
