@@ -28,14 +28,19 @@ pub struct CompiledRun {
 
 #[derive(Debug, thiserror::Error)]
 pub enum CompiledError {
-    #[error("the compiled backend needs `cargo`, which is not on the PATH; install Rust (https://rustup.rs) or use `--backend interp`")]
+    #[error(
+        "the compiled backend needs `cargo`, which is not on the PATH; install Rust (https://rustup.rs) or use `--backend interp`"
+    )]
     CargoMissing,
     #[error("the generated crate in {} failed to build:\n{stderr}", dir.display())]
     Build { dir: PathBuf, stderr: String },
     #[error("the compiled model was killed by a signal:\n{stderr}")]
     Killed { stderr: String },
     #[error("{what}: {source}")]
-    Io { what: String, source: std::io::Error },
+    Io {
+        what: String,
+        source: std::io::Error,
+    },
 }
 
 fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> CompiledError {
@@ -51,19 +56,27 @@ pub fn run_compiled(
     cache_dir: &Path,
     workspace_runtime: &Path,
 ) -> Result<CompiledRun, CompiledError> {
-    let cargo_ok = Command::new("cargo").arg("--version").output().is_ok_and(|o| o.status.success());
+    let cargo_ok = Command::new("cargo")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
     if !cargo_ok {
         return Err(CompiledError::CargoMissing);
     }
     // The generated crate lives elsewhere, so a relative path would not resolve.
-    let runtime = std::fs::canonicalize(workspace_runtime).unwrap_or_else(|_| workspace_runtime.to_path_buf());
-    std::fs::create_dir_all(cache_dir).map_err(io(format!("cannot create {}", cache_dir.display())))?;
+    let runtime = std::fs::canonicalize(workspace_runtime)
+        .unwrap_or_else(|_| workspace_runtime.to_path_buf());
+    std::fs::create_dir_all(cache_dir)
+        .map_err(io(format!("cannot create {}", cache_dir.display())))?;
     let binary = build(sys, cache_dir, &runtime)?;
     let out = tempfile::Builder::new()
         .prefix("run-")
         .suffix(".csv")
         .tempfile_in(cache_dir)
-        .map_err(io(format!("cannot create a temporary file in {}", cache_dir.display())))?;
+        .map_err(io(format!(
+            "cannot create a temporary file in {}",
+            cache_dir.display()
+        )))?;
     let output = Command::new(&binary)
         .args(sim_args)
         .arg("-o")
@@ -71,16 +84,31 @@ pub fn run_compiled(
         .output()
         .map_err(io(format!("cannot run {}", binary.display())))?;
     let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-    let Some(exit_code) = output.status.code() else { return Err(CompiledError::Killed { stderr }) };
+    let Some(exit_code) = output.status.code() else {
+        return Err(CompiledError::Killed { stderr });
+    };
     // A usage error exits before writing anything.
     let csv = std::fs::read_to_string(out.path()).unwrap_or_default();
     let summary = stderr.lines().next().unwrap_or_default().to_string();
-    Ok(CompiledRun { csv, summary, stderr, exit_code, binary })
+    Ok(CompiledRun {
+        csv,
+        summary,
+        stderr,
+        exit_code,
+        binary,
+    })
 }
 
 /// The release binary for `sys`, building it unless this exact crate was built before.
-fn build(sys: &ode::System, cache_dir: &Path, workspace_runtime: &Path) -> Result<PathBuf, CompiledError> {
-    let placeholder = codegen::Options { runtime: RuntimeDep::Path(workspace_runtime.to_path_buf()), crate_name: "m".into() };
+fn build(
+    sys: &ode::System,
+    cache_dir: &Path,
+    workspace_runtime: &Path,
+) -> Result<PathBuf, CompiledError> {
+    let placeholder = codegen::Options {
+        runtime: RuntimeDep::Path(workspace_runtime.to_path_buf()),
+        crate_name: "m".into(),
+    };
     let mut hash = Fnv::new();
     for (path, text) in &codegen::emit(sys, &placeholder).files {
         hash.write(path.to_string_lossy().as_bytes());
@@ -92,17 +120,23 @@ fn build(sys: &ode::System, cache_dir: &Path, workspace_runtime: &Path) -> Resul
     // The package (and so the binary) is named by the hash, so builds of different
     // models in the shared target folder never overwrite each other.
     let name = format!("bgc-model-{key}");
-    let opts = codegen::Options { runtime: RuntimeDep::Path(workspace_runtime.to_path_buf()), crate_name: name.clone() };
+    let opts = codegen::Options {
+        runtime: RuntimeDep::Path(workspace_runtime.to_path_buf()),
+        crate_name: name.clone(),
+    };
     let dir = cache_dir.join(&key);
     let target = cache_dir.join("target");
-    let binary = target.join("release").join(format!("{name}{}", std::env::consts::EXE_SUFFIX));
+    let binary = target
+        .join("release")
+        .join(format!("{name}{}", std::env::consts::EXE_SUFFIX));
     if dir.join("Cargo.toml").is_file() && binary.is_file() {
         return Ok(binary);
     }
     for (path, text) in &codegen::emit(sys, &opts).files {
         let path = dir.join(path);
         if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent).map_err(io(format!("cannot create {}", parent.display())))?;
+            std::fs::create_dir_all(parent)
+                .map_err(io(format!("cannot create {}", parent.display())))?;
         }
         std::fs::write(&path, text).map_err(io(format!("cannot write {}", path.display())))?;
     }
@@ -121,7 +155,11 @@ fn build(sys: &ode::System, cache_dir: &Path, workspace_runtime: &Path) -> Resul
 
 fn rustc_version() -> Vec<u8> {
     let rustc = std::env::var_os("RUSTC").unwrap_or_else(|| "rustc".into());
-    Command::new(rustc).arg("--version").output().map(|o| o.stdout).unwrap_or_default()
+    Command::new(rustc)
+        .arg("--version")
+        .output()
+        .map(|o| o.stdout)
+        .unwrap_or_default()
 }
 
 /// 64-bit FNV-1a: tiny, and its value never changes between Rust releases.
@@ -173,16 +211,31 @@ mod run_tests {
     fn decay() -> System {
         System {
             name: "Decay".into(),
-            nodes: vec![Node::Const(1.0), Node::State(0), Node::Unary(UnOp::Neg, NodeId(1))],
+            nodes: vec![
+                Node::Const(1.0),
+                Node::State(0),
+                Node::Unary(UnOp::Neg, NodeId(1)),
+            ],
             params: vec![],
-            states: vec![State { name: "c.q".into(), element: "c".into(), kind: StateKind::Displacement, init: NodeId(0) }],
+            states: vec![State {
+                name: "c.q".into(),
+                element: "c".into(),
+                kind: StateKind::Displacement,
+                init: NodeId(0),
+            }],
             vars: vec![],
             steps: vec![],
             derivatives: vec![NodeId(2)],
-            outputs: vec![Output { name: "x".into(), value: NodeId(1) }],
+            outputs: vec![Output {
+                name: "x".into(),
+                value: NodeId(1),
+            }],
             relations: vec![],
             jacobian: None,
-            experiment: Experiment { stop: Some(1.0), ..Experiment::default() },
+            experiment: Experiment {
+                stop: Some(1.0),
+                ..Experiment::default()
+            },
         }
     }
 
@@ -190,7 +243,9 @@ mod run_tests {
     fn builds_once_and_runs_the_model() {
         let cache = std::env::temp_dir().join("bgc-compiled-backend-test");
         let runtime = Path::new(env!("CARGO_MANIFEST_DIR")).join("../bgc-runtime");
-        let args: Vec<String> = ["--rtol", "1e-10", "--atol", "1e-12"].map(String::from).to_vec();
+        let args: Vec<String> = ["--rtol", "1e-10", "--atol", "1e-12"]
+            .map(String::from)
+            .to_vec();
         let run = match run_compiled(&decay(), &args, &cache, &runtime) {
             Err(CompiledError::CargoMissing) => {
                 println!("skipped: cargo is not on the PATH");
@@ -199,14 +254,28 @@ mod run_tests {
             other => other.unwrap(),
         };
         assert_eq!(run.exit_code, 0, "{}", run.stderr);
-        assert!(run.summary.contains("steps") && run.summary.ends_with("solver dopri5"), "{}", run.summary);
+        assert!(
+            run.summary.contains("steps") && run.summary.ends_with("solver dopri5"),
+            "{}",
+            run.summary
+        );
         let last = run.csv.lines().last().unwrap();
         let (t, x) = last.split_once(',').unwrap();
         assert_eq!(t, "1");
-        assert!((x.parse::<f64>().unwrap() - (-1.0_f64).exp()).abs() < 1e-8, "{last}");
+        assert!(
+            (x.parse::<f64>().unwrap() - (-1.0_f64).exp()).abs() < 1e-8,
+            "{last}"
+        );
         assert!(run.csv.starts_with("t,x\n"));
         let built = std::fs::metadata(&run.binary).unwrap().modified().unwrap();
         let again = run_compiled(&decay(), &args, &cache, &runtime).unwrap();
-        assert_eq!(std::fs::metadata(&again.binary).unwrap().modified().unwrap(), built, "rebuilt a cached model");
+        assert_eq!(
+            std::fs::metadata(&again.binary)
+                .unwrap()
+                .modified()
+                .unwrap(),
+            built,
+            "rebuilt a cached model"
+        );
     }
 }
