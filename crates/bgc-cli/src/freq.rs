@@ -102,9 +102,13 @@ pub fn log_grid(w0: f64, w1: f64, n: usize) -> Vec<f64> {
         return vec![w0];
     }
     let (l0, l1) = (w0.ln(), w1.ln());
-    (0..n)
+    let mut grid: Vec<f64> = (0..n)
         .map(|i| (l0 + (l1 - l0) * i as f64 / (n - 1) as f64).exp())
-        .collect()
+        .collect();
+    // The ends exactly as asked, not as exp(ln(w)) rounds them.
+    grid[0] = w0;
+    grid[n - 1] = w1;
+    grid
 }
 
 impl Linear {
