@@ -13,9 +13,15 @@ use equations_support::{assert_close, check_jacobian, compile, random_point, sta
 /// Cell i: a mass on 1-junction `v{i}` joined to the previous node by 0-junction
 /// `s{i}`, whose relative-velocity 1-junction carries a spring and a damper.
 fn chain_model(n: usize) -> String {
-    let mut s = String::from("model Chain {\n param m = 1; param k = 100; param c = 0.5; param push = 1;\n Sf ground (f = 0); Se force (e = push);\n");
+    let mut s = String::from(
+        "model Chain {\n param m = 1; param k = 100; param c = 0.5; param push = 1;\n Sf ground (f = 0); Se force (e = push);\n",
+    );
     for i in 1..=n {
-        let prev = if i == 1 { "ground".to_string() } else { format!("v{}", i - 1) };
+        let prev = if i == 1 {
+            "ground".to_string()
+        } else {
+            format!("v{}", i - 1)
+        };
         let _ = writeln!(
             s,
             " 1 v{i}; I m{i} (m = m); 0 s{i}; 1 r{i}; C k{i} (k = k); R c{i} (r = c);\n {prev} -> s{i} -> v{i}; v{i} -> m{i}; s{i} -> r{i}; r{i} -> k{i}; r{i} -> c{i};"
@@ -36,10 +42,25 @@ fn chain_cells_follow_their_hand_derived_equations() {
     let q: Vec<usize> = (1..=n).map(|i| state(&sys, &format!("k{i}.q"))).collect();
     let mut rng = fastrand::Rng::with_seed(43);
     for _ in 0..5 {
-        let pt = random_point(&mut rng, &sys, &[("m", 0.5, 2.0), ("k", 50.0, 200.0), ("c", 0.1, 1.0), ("push", -2.0, 2.0)]);
+        let pt = random_point(
+            &mut rng,
+            &sys,
+            &[
+                ("m", 0.5, 2.0),
+                ("k", 50.0, 200.0),
+                ("c", 0.1, 1.0),
+                ("push", -2.0, 2.0),
+            ],
+        );
         let v = |name| pt.param(&sys, name);
         let speed = |i: usize| if i == 0 { 0.0 } else { pt.x[p[i - 1]] / v("m") };
-        let force = |i: usize| if i > n { 0.0 } else { v("k") * pt.x[q[i - 1]] + v("c") * (speed(i - 1) - speed(i)) };
+        let force = |i: usize| {
+            if i > n {
+                0.0
+            } else {
+                v("k") * pt.x[q[i - 1]] + v("c") * (speed(i - 1) - speed(i))
+            }
+        };
         let d = evaluate(&sys, 0.0, &pt.x, &pt.p, &[]).derivatives;
         for i in 1..=n {
             let push = if i == n { v("push") } else { 0.0 };
@@ -58,8 +79,13 @@ fn chain_cells_follow_their_hand_derived_equations() {
 /// prints the time of each stage; without the variable this does nothing.
 #[test]
 fn chain_timing_when_asked() {
-    let Ok(sizes) = std::env::var("BGC_EQUATIONS_PERF") else { return };
-    for n in sizes.split(',').filter_map(|s| s.trim().parse::<usize>().ok()) {
+    let Ok(sizes) = std::env::var("BGC_EQUATIONS_PERF") else {
+        return;
+    };
+    for n in sizes
+        .split(',')
+        .filter_map(|s| s.trim().parse::<usize>().ok())
+    {
         let text = chain_model(n);
         let start = std::time::Instant::now();
         let mut world = bgc_compiler::MemoryWorld::new();

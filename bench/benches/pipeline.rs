@@ -1,2 +1,0 @@
-//! Pipeline benchmarks.
-fn main() {}
