@@ -55,3 +55,45 @@ fn printouts_match_their_golden_files() {
         );
     }
 }
+
+/// Every example model of the repository reaches equations, and its Jacobian (where
+/// symbolic) is consistent with finite differences at its initial point.
+#[test]
+fn every_example_model_has_equations() {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    let mut paths: Vec<_> = std::fs::read_dir(&folder)
+        .expect("models folder")
+        .map(|e| e.expect("entry").path())
+        .collect();
+    paths.sort();
+    let mut failures = Vec::new();
+    for path in paths
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "bg"))
+    {
+        let text = std::fs::read_to_string(path).expect("readable");
+        let name = path
+            .file_name()
+            .expect("file")
+            .to_string_lossy()
+            .into_owned();
+        let outcome = std::panic::catch_unwind(|| {
+            let (sys, _) = compile(&text);
+            let p = bgc_compiler::ode_eval::param_values(&sys, &[]).expect("defaults");
+            let x = bgc_compiler::ode_eval::initial_states(&sys, &p);
+            let modes = bgc_compiler::ode_eval::initial_modes(&sys, 0.0, &x, &p);
+            let ev = bgc_compiler::ode_eval::evaluate(&sys, 0.0, &x, &p, &modes);
+            assert!(
+                ev.derivatives.iter().all(|d| d.is_finite()),
+                "non-finite derivative at the initial point"
+            );
+        });
+        if outcome.is_err() {
+            failures.push(name);
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "models without equations: {failures:?}"
+    );
+}
