@@ -16,13 +16,8 @@ fn main() {
         text: cells_model(cells),
     };
     let lines = source.text.lines().count();
-    let on_thread = std::env::args().nth(2).is_some();
     let start = Instant::now();
-    let result = if on_thread {
-        std::thread::scope(|scope| scope.spawn(|| parse(&source)).join().expect("no panic"))
-    } else {
-        parse(&source)
-    };
+    let result = parse(&source);
     let elapsed = start.elapsed();
     match result {
         Ok(file) => println!(
