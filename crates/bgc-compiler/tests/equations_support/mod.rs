@@ -1,6 +1,9 @@
 //! Helpers of the equations tests: `.bg` text to an `ode::System`, random points,
 //! and finite differences.
 
+// Each test binary uses a different subset of these helpers.
+#![allow(dead_code)]
+
 use bgc_compiler::ode::System;
 use bgc_compiler::{MemoryWorld, causality, equations, frontend, ode_eval};
 use bgc_parser::Diagnostic;
@@ -20,7 +23,6 @@ pub fn compile(text: &str) -> (System, Vec<Diagnostic>) {
 }
 
 /// The index of the state called `name`.
-#[allow(dead_code, reason = "not every test binary reads states by name")]
 pub fn state(sys: &System, name: &str) -> usize {
     sys.states
         .iter()
