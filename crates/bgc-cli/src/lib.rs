@@ -5,6 +5,7 @@
 
 pub mod args;
 pub mod commands;
+pub mod compiled;
 pub mod error;
 pub mod freq;
 pub mod output;

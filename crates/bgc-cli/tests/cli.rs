@@ -201,15 +201,10 @@ fn usage_errors_exit_2() {
     assert_eq!(bad_param.status.code(), Some(2), "{}", stderr(&bad_param));
     let bad_flag = bgc(tmp.path(), &["sim", "rc.bg", "--solver", "euler"]);
     assert_eq!(bad_flag.status.code(), Some(2));
-    let compiled = bgc(
-        tmp.path(),
-        &["sim", "rc.bg", "--backend", "compiled", "--t-end", "0.1"],
-    );
-    assert!(
-        matches!(compiled.status.code(), Some(0 | 2)),
-        "{}",
-        stderr(&compiled)
-    );
+    let bad_backend = bgc(tmp.path(), &["sim", "rc.bg", "--backend", "jit"]);
+    assert_eq!(bad_backend.status.code(), Some(2));
+    let bad_end = bgc(tmp.path(), &["sim", "rc.bg", "--t-end", "-1"]);
+    assert_eq!(bad_end.status.code(), Some(2));
 }
 
 #[test]

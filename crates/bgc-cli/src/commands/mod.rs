@@ -5,6 +5,7 @@ pub mod compile;
 pub mod doc;
 pub mod freq;
 pub mod sim;
+mod sim_compiled;
 pub mod sweep;
 
 use std::io::Write;

@@ -20,16 +20,15 @@ use crate::run;
 pub fn run(args: &SimArgs) -> Result<(), CliError> {
     let (_session, _graph, system) = pipeline::build(&args.model)?;
     let mut options = run::options(&system.experiment, &args.solver)?;
-    if args.backend == Backend::Compiled {
-        return Err(CliError::usage(
-            "the compiled backend is not yet available; use `--backend interp`",
-        ));
-    }
-    let mut program =
-        Program::new(&system, &args.params).map_err(|e| CliError::usage(e.to_string()))?;
-    options.cancel = Some(cancel_flag());
-    let trace = simulate(&mut program, &options);
-    let table = run::table(&trace, &system);
+    let (table, summary_line) = if args.backend == Backend::Compiled {
+        super::sim_compiled::run(&system, &options, &args.params)?
+    } else {
+        let mut program =
+            Program::new(&system, &args.params).map_err(|e| CliError::usage(e.to_string()))?;
+        options.cancel = Some(cancel_flag());
+        let trace = simulate(&mut program, &options);
+        (run::table(&trace, &system), summary(&trace.stats, &options))
+    };
     write_results(args, &table)?;
     if let Some(plot_arg) = &args.plot {
         let path = plot_path(plot_arg.as_deref(), args.out.as_deref(), &args.model.file);
@@ -41,7 +40,7 @@ pub fn run(args: &SimArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::io("the plot", e))?;
         eprintln!("plot written to {}", path.display());
     }
-    eprintln!("{}", summary(&trace.stats, &options));
+    eprintln!("{summary_line}");
     finish(&table, args.out.as_deref())
 }
 
