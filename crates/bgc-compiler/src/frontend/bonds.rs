@@ -231,17 +231,16 @@ impl<'a> Flattener<'a> {
                 self.bind_own_port(p, Direction::Leave, other, link, spelling)
             }
             (Endpoint::Element(a), Endpoint::Child(c)) => {
-                if let Some((inner, links)) =
-                    self.take_child_port(c, Direction::Enter, link, spelling)
-                {
-                    self.create_bond(a, inner, span, name, links);
+                match self.take_child_port(c, Direction::Enter, link, spelling) {
+                    Some((inner, links)) => self.create_bond(a, inner, span, name, links),
+                    // Already reported (here or inside the capsule).
+                    None => self.mark_bonded(Endpoint::Element(a), span),
                 }
             }
             (Endpoint::Child(c), Endpoint::Element(b)) => {
-                if let Some((inner, links)) =
-                    self.take_child_port(c, Direction::Leave, link, spelling)
-                {
-                    self.create_bond(inner, b, span, name, links);
+                match self.take_child_port(c, Direction::Leave, link, spelling) {
+                    Some((inner, links)) => self.create_bond(inner, b, span, name, links),
+                    None => self.mark_bonded(Endpoint::Element(b), span),
                 }
             }
             (Endpoint::Child(c), Endpoint::Child(d)) => {
@@ -293,6 +292,7 @@ impl<'a> Flattener<'a> {
                 .with_secondary(first, "first inside bond")
                 .with_hint("join the bonds at a junction: `p -> j; j -> a; j -> b;`"),
             );
+            self.mark_bonded(other, span);
             return;
         }
         self.ports[port].inside_bond = Some(span);

@@ -519,7 +519,6 @@ model M {{
         R028 27:5 capsule `Spring` has no port `c`
         R028 28:13 capsule `Spring` has no port `spring`
         R027 19:12 port `rear.a` is not bonded
-        R031 21:7 `mass` is not bonded
     "#]],
     );
 }
@@ -547,7 +546,6 @@ model M {
             R022 12:9 input `u` of `Bad` has no default, and `b` does not set it
             R025 8:5 port `p` has more than one inside bond
             R028 9:5 a bond cannot join two ports of the same capsule directly
-            R031 6:7 `b.y` is not bonded
         "#]],
     );
 }
@@ -558,7 +556,6 @@ fn self_instantiation_is_an_error() {
         "capsule A { port p; B b; p -> b; }\ncapsule B { port p; A a; p -> a; }\nmodel M { Se s (e = 1); A a; s -> a; }",
         expect![[r#"
             R023 2:21 capsule `A` instantiates itself: A -> B -> A
-            R031 3:14 `s` is not bonded
         "#]],
     );
 }
