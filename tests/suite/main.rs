@@ -1,3 +1,5 @@
 //! One integration binary for every data-driven test (faster to build, runs in parallel).
 
 mod tidy;
+mod closed_form;
+mod thesis;

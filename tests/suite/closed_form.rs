@@ -1,0 +1,225 @@
+//! The thesis's linear models against closed forms derived by hand: SDOF base
+//! excitation (passive, Eq. 3; skyhook, Eq. 4) by simulation, the DC motor's two-pole
+//! step response and an R–C discharge.
+
+use std::path::{Path, PathBuf};
+
+use bgc_cli::args::{ModelArgs, SolverArgs};
+use bgc_cli::{pipeline, run};
+use bgc_compiler::interp::Program;
+use bgc_compiler::ode;
+use bgc_runtime::Trace;
+
+/// A file of the workspace (`models/…`, `tests/data/…`).
+pub(crate) fn workspace_file(relative: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(relative)
+}
+
+/// The equations of a model file, through the CLI's own pipeline.
+pub(crate) fn build_model(relative: &str) -> ode::System {
+    let args = ModelArgs {
+        file: workspace_file(relative),
+        model: None,
+        libs: Vec::new(),
+        stdlib: None,
+    };
+    match pipeline::build(&args) {
+        Ok((_session, _graph, system)) => system,
+        Err(err) => panic!("{relative} does not compile: {err:?}"),
+    }
+}
+
+/// One interpreted run with parameter overrides and solver flags, as `bgc sim` does it.
+pub(crate) fn simulate(
+    system: &ode::System,
+    overrides: &[(String, f64)],
+    solver: &SolverArgs,
+) -> Trace {
+    let options = run::options(&system.experiment, solver).expect("valid solver settings");
+    let mut program = Program::new(system, overrides).expect("valid overrides");
+    let trace = bgc_runtime::simulate(&mut program, &options, &mut |_| {});
+    if let Err(err) = &trace.status {
+        panic!("{} failed: {err:?}", system.name);
+    }
+    trace
+}
+
+/// The recorded values of output `name`.
+pub(crate) fn column(trace: &Trace, system: &ode::System, name: &str) -> Vec<f64> {
+    let index = system
+        .outputs
+        .iter()
+        .position(|o| o.name == name)
+        .unwrap_or_else(|| panic!("{} has no output `{name}`", system.name));
+    trace.column(index)
+}
+
+/// Half the peak-to-peak of `values` over samples with `t >= from`.
+pub(crate) fn amplitude_after(trace: &Trace, values: &[f64], from: f64) -> f64 {
+    let (lo, hi) = trace
+        .t
+        .iter()
+        .zip(values)
+        .filter(|(t, _)| **t >= from)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, &v)| {
+            (lo.min(v), hi.max(v))
+        });
+    (hi - lo) / 2.0
+}
+
+/// Thesis Eq. 3, passive base excitation: |X/Y| = sqrt((1 + (2ζr)²)/((1 − r²)² + (2ζr)²)).
+/// From m ẍ = −c(ẋ − ẏ) − k(x − y): X/Y = (k + jcω)/(k − mω² + jcω); divide by k.
+pub(crate) fn passive_transmissibility(zeta: f64, r: f64) -> f64 {
+    let damping = (2.0 * zeta * r).powi(2);
+    ((1.0 + damping) / ((1.0 - r * r).powi(2) + damping)).sqrt()
+}
+
+/// Thesis Eq. 4, ideal skyhook: m ẍ = −c ẋ − k(x − y), so X/Y = k/(k − mω² + jcω),
+/// |X/Y| = 1/sqrt((1 − r²)² + (2ζr)²).
+pub(crate) fn skyhook_transmissibility(zeta: f64, r: f64) -> f64 {
+    1.0 / ((1.0 - r * r).powi(2) + (2.0 * zeta * r).powi(2)).sqrt()
+}
+
+/// Both SDOF models: k = 2000 N/m, m = 20 kg, so ω_n = 10 rad/s.
+const OMEGA_N: f64 = 10.0;
+const RATIOS: [f64; 5] = [0.5, 1.0, 1.5, 2.0, 3.0];
+
+/// Steady-state |v_body|/|v_base| (= the displacement ratio, both being sinusoids of
+/// the same ω) for each frequency ratio, from simulation.
+///
+/// Both models have the characteristic polynomial s² + 2ζω_n s + ω_n², so the
+/// slowest transient decays as e^{−σt} with σ = ω_n ζ (ζ ≤ 1) or
+/// ω_n (ζ − sqrt(ζ² − 1)) (ζ > 1). After 12/σ it is below e^{−12} ≈ 6e-6 of its start
+/// (of the order of the base amplitude), far inside 1%; the amplitude is measured over
+/// the following three periods, sampled 400 times a period (sampling a peak at most
+/// half a sample off under-reads it by 1 − cos(π/400) ≈ 3e-5).
+fn simulated_ratios(model: &str, zeta: f64) -> Vec<(f64, f64)> {
+    let system = build_model(model);
+    let sigma = if zeta <= 1.0 {
+        OMEGA_N * zeta
+    } else {
+        OMEGA_N * (zeta - (zeta * zeta - 1.0).sqrt())
+    };
+    RATIOS
+        .iter()
+        .map(|&r| {
+            let w = r * OMEGA_N;
+            let period = std::f64::consts::TAU / w;
+            let settle = 12.0 / sigma;
+            let solver = SolverArgs {
+                t_end: Some(settle + 3.0 * period),
+                interval: Some(period / 400.0),
+                ..SolverArgs::default()
+            };
+            let overrides = [("zeta".to_string(), zeta), ("w".to_string(), w)];
+            let trace = simulate(&system, &overrides, &solver);
+            let body = amplitude_after(&trace, &column(&trace, &system, "v_body"), settle);
+            // The base velocity is a·w·cos(wt) with a = 0.01 m (the model's amplitude).
+            (r, body / (0.01 * w))
+        })
+        .collect()
+}
+
+fn check_ratios(model: &str, zeta: f64, closed_form: fn(f64, f64) -> f64) {
+    for (r, simulated) in simulated_ratios(model, zeta) {
+        let exact = closed_form(zeta, r);
+        let error = (simulated - exact).abs() / exact;
+        println!("{model} zeta={zeta} r={r}: simulated {simulated:.6}, Eq. {exact:.6}");
+        assert!(
+            error < 0.01,
+            "{model} ζ = {zeta}, r = {r}: {simulated} vs {exact}"
+        );
+    }
+}
+
+#[test]
+fn passive_sdof_transmissibility_zeta_0_2() {
+    check_ratios("models/sdof_passive.bg", 0.2, passive_transmissibility);
+}
+
+#[test]
+fn passive_sdof_transmissibility_zeta_0_5() {
+    check_ratios("models/sdof_passive.bg", 0.5, passive_transmissibility);
+}
+
+#[test]
+fn passive_sdof_transmissibility_zeta_1_2() {
+    check_ratios("models/sdof_passive.bg", 1.2, passive_transmissibility);
+}
+
+#[test]
+fn skyhook_sdof_transmissibility_zeta_0_2() {
+    check_ratios("models/sdof_skyhook.bg", 0.2, skyhook_transmissibility);
+}
+
+#[test]
+fn skyhook_sdof_transmissibility_zeta_0_5() {
+    check_ratios("models/sdof_skyhook.bg", 0.5, skyhook_transmissibility);
+}
+
+#[test]
+fn skyhook_sdof_transmissibility_zeta_1_2() {
+    check_ratios("models/sdof_skyhook.bg", 1.2, skyhook_transmissibility);
+}
+
+#[test]
+fn closed_forms_agree_with_their_special_values() {
+    // At r = 1: passive sqrt(1 + 4ζ²)/(2ζ), skyhook 1/(2ζ); at r = sqrt(2) the passive
+    // curve passes through 1 for every ζ (the classic crossover).
+    assert!((passive_transmissibility(0.2, 1.0) - 1.16_f64.sqrt() / 0.4).abs() < 1e-15);
+    assert!((skyhook_transmissibility(0.2, 1.0) - 2.5).abs() < 1e-15);
+    for zeta in [0.2, 0.5, 1.2] {
+        assert!((passive_transmissibility(zeta, 2.0_f64.sqrt()) - 1.0).abs() < 1e-14);
+    }
+}
+
+#[test]
+fn dc_motor_step_response_is_the_two_pole_closed_form() {
+    // L di/dt = V − R i − K ω, J dω/dt = K i − b ω (J = 0.01, b = 0.1, K = 0.01, R = 1,
+    // L = 0.5, V = 1). Characteristic polynomial s² + (R/L + b/J) s + (R b + K²)/(L J)
+    // = s² + 12 s + 20.02: s = −6 ± sqrt(36 − 20.02). From rest, ω(0) = 0 and
+    // ω'(0) = K i(0)/J = 0, so ω(t) = ω∞ (1 + (s2 e^{s1 t} − s1 e^{s2 t})/(s1 − s2)),
+    // ω∞ = K V/(R b + K²).
+    let (j, b, k, r, l, v): (f64, f64, f64, f64, f64, f64) = (0.01, 0.1, 0.01, 1.0, 0.5, 1.0);
+    let sum = r / l + b / j;
+    let product = (r * b + k * k) / (l * j);
+    let root = (sum * sum / 4.0 - product).sqrt();
+    let (s1, s2) = (-sum / 2.0 + root, -sum / 2.0 - root);
+    let w_inf = k * v / (r * b + k * k);
+    assert!((s1 + 2.0025).abs() < 1e-4 && (s2 + 9.9975).abs() < 1e-4);
+
+    let system = build_model("models/dc_motor.bg");
+    let trace = simulate(&system, &[], &SolverArgs::default());
+    let speed = column(&trace, &system, "speed");
+    assert!(trace.len() > 2000, "the 1 ms grid over 3 s");
+    let mut worst = 0.0_f64;
+    for (&t, &w) in trace.t.iter().zip(&speed) {
+        let exact = w_inf * (1.0 + (s2 * (s1 * t).exp() - s1 * (s2 * t).exp()) / (s1 - s2));
+        worst = worst.max((w - exact).abs());
+    }
+    println!("dc motor: worst |ω − closed form| = {worst:e} rad/s (ω∞ = {w_inf})");
+    assert!(worst < 1e-6, "{worst}");
+    // And the run reaches the steady state: 3 s is 6 slow time constants.
+    let last = *speed.last().expect("rows");
+    assert!((last - w_inf).abs() < 0.01 * w_inf, "{last}");
+}
+
+#[test]
+fn rc_discharge_is_an_exponential() {
+    // v_C(t) = v0 e^{−t/(R C)}, R C = 1 kΩ · 1 mF = 1 s, v0 = 2 V.
+    let system = build_model("tests/data/thesis/rc_discharge.bg");
+    let trace = simulate(&system, &[], &SolverArgs::default());
+    let v_c = column(&trace, &system, "v_c");
+    let mut worst = 0.0_f64;
+    for (&t, &v) in trace.t.iter().zip(&v_c) {
+        worst = worst.max((v - 2.0 * (-t).exp()).abs());
+    }
+    println!(
+        "rc: worst |v_C − 2 e^(−t)| = {worst:e} V over {} rows",
+        trace.len()
+    );
+    assert_eq!(trace.len(), 501);
+    assert!(worst < 1e-8, "{worst}");
+}
