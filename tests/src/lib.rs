@@ -30,3 +30,6 @@ pub fn chain_model(n: usize) -> String {
 pub fn seeded(seed: u64) -> fastrand::Rng {
     fastrand::Rng::with_seed(seed)
 }
+
+pub mod compile;
+pub mod generator;

@@ -3,3 +3,4 @@
 mod tidy;
 mod closed_form;
 mod thesis;
+mod malformed;
