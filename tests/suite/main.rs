@@ -4,3 +4,4 @@ mod tidy;
 mod closed_form;
 mod thesis;
 mod malformed;
+mod examples;
