@@ -4,11 +4,16 @@
 use std::path::{Path, PathBuf};
 
 fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ has a parent").to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ has a parent")
+        .to_path_buf()
 }
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
     for entry in entries.flatten() {
         let path = entry.path();
         let name = entry.file_name();
@@ -42,7 +47,10 @@ fn every_rust_file_starts_with_a_module_doc_line() {
             !text.trim_start().starts_with("//!")
         })
         .collect();
-    assert!(offenders.is_empty(), "files without a `//!` first line: {offenders:#?}");
+    assert!(
+        offenders.is_empty(),
+        "files without a `//!` first line: {offenders:#?}"
+    );
 }
 
 #[test]
@@ -85,5 +93,8 @@ fn every_stdlib_item_has_a_doc_comment() {
         }
     }
     assert!(items >= 10, "the standard library has only {items} items");
-    assert!(missing.is_empty(), "undocumented stdlib items: {missing:#?}");
+    assert!(
+        missing.is_empty(),
+        "undocumented stdlib items: {missing:#?}"
+    );
 }

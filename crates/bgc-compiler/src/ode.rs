@@ -111,7 +111,11 @@ pub enum Step {
     /// Solve `residuals(vars) = 0` for `vars` by Newton iteration, starting from the
     /// last solution; `jacobian` is row-major `n × n` (d residual_i / d var_j).
     /// `vars` are the tearing variables, named in a note at compile time.
-    Newton { vars: Vec<u32>, residuals: Vec<NodeId>, jacobian: Vec<NodeId> },
+    Newton {
+        vars: Vec<u32>,
+        residuals: Vec<NodeId>,
+        jacobian: Vec<NodeId>,
+    },
 }
 
 #[derive(Clone, Debug)]
