@@ -5,8 +5,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-cargo build --release --quiet -p bgc-cli
-BGC="${CARGO_TARGET_DIR:-target}/release/bgc"
+# BGC=path/to/bgc uses that binary instead of building the release one.
+if [[ -z "${BGC:-}" ]]; then
+    cargo build --release --quiet -p bgc-cli
+    BGC="${CARGO_TARGET_DIR:-target}/release/bgc"
+fi
 OUT=docs/figures
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT

@@ -29,6 +29,8 @@ pub enum Command {
     Sweep(SweepArgs),
     /// List a library's items with their documentation.
     Doc(ModelArgs),
+    /// Overlay columns of CSV files (runs, responses, sweeps) in one plot.
+    Plot(crate::commands::plot::PlotArgs),
 }
 
 /// The model file and where its imports are found.

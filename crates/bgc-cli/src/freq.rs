@@ -1,12 +1,13 @@
 //! The numerical core of `bgc freq`: linearize `dx/dt = f(x, u)`, `y = g(x, u)` at a
-//! point by central finite differences, then evaluate `H(jw) = C (jwI − A)⁻¹ B + D`
-//! on a log grid, and describe the poles (eigenvalues of A).
-//!
-//! The input `u` is reached through three copies of the same system: nominal, with
-//! `u + h` and with `u − h` (the CLI builds them with a parameter override), so the
-//! runtime's `System` trait is all this needs.
+//! point exactly (A from the symbolic Jacobian, B, C, D by dual numbers: see
+//! [`exact`]), then evaluate `H(jw) = C (jwI − A)⁻¹ B + D` on a log grid, and
+//! describe the poles (eigenvalues of A).
 
-use bgc_runtime::System;
+mod dual;
+pub mod exact;
+
+pub use exact::{Operating, linearize_exact};
+
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// `dx/dt = A x + B u`, `y = C x + D u` (single input, single output).
@@ -33,67 +34,6 @@ pub struct Pole {
     pub value: Complex<f64>,
     pub natural_frequency: f64,
     pub damping: f64,
-}
-
-/// The system at the operating point: time, state, and the three input copies.
-pub struct Point<'a> {
-    pub t: f64,
-    pub x: &'a [f64],
-    pub nominal: &'a mut dyn System,
-    pub plus: &'a mut dyn System,
-    pub minus: &'a mut dyn System,
-    /// The input perturbation of `plus` and `minus`.
-    pub du: f64,
-    /// Which output is `y`.
-    pub output: usize,
-}
-
-/// A step for differencing around `v`: relative for large values, absolute near 0.
-fn step_for(v: f64) -> f64 {
-    1e-6 * v.abs().max(1.0)
-}
-
-pub fn linearize(point: Point<'_>) -> Linear {
-    let Point {
-        t,
-        x,
-        nominal,
-        plus,
-        minus,
-        du,
-        output,
-    } = point;
-    let n = x.len();
-    let m = nominal.n_outputs();
-    for sys in [&mut *nominal, &mut *plus, &mut *minus] {
-        sys.init_modes(t, x);
-    }
-    let mut a = DMatrix::zeros(n, n);
-    let mut c = DVector::zeros(n);
-    let (mut f_hi, mut f_lo) = (vec![0.0; n], vec![0.0; n]);
-    let (mut y_hi, mut y_lo) = (vec![0.0; m], vec![0.0; m]);
-    let mut probe = x.to_vec();
-    for j in 0..n {
-        let h = step_for(x[j]);
-        probe[j] = x[j] + h;
-        nominal.rhs(t, &probe, &mut f_hi);
-        nominal.outputs(t, &probe, &mut y_hi);
-        probe[j] = x[j] - h;
-        nominal.rhs(t, &probe, &mut f_lo);
-        nominal.outputs(t, &probe, &mut y_lo);
-        probe[j] = x[j];
-        for i in 0..n {
-            a[(i, j)] = (f_hi[i] - f_lo[i]) / (2.0 * h);
-        }
-        c[j] = (y_hi[output] - y_lo[output]) / (2.0 * h);
-    }
-    plus.rhs(t, x, &mut f_hi);
-    minus.rhs(t, x, &mut f_lo);
-    plus.outputs(t, x, &mut y_hi);
-    minus.outputs(t, x, &mut y_lo);
-    let b = DVector::from_iterator(n, (0..n).map(|i| (f_hi[i] - f_lo[i]) / (2.0 * du)));
-    let d = (y_hi[output] - y_lo[output]) / (2.0 * du);
-    Linear { a, b, c, d }
 }
 
 /// `n` frequencies from `w0` to `w1`, evenly spaced in log w (`n = 1`: just `w0`).
@@ -174,121 +114,170 @@ impl Linear {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bgc_runtime::Crossing;
+    use bgc_compiler::ode::{
+        BinOp, Experiment, JacEntry, Node, NodeId, Output, Param, State, StateKind, System, UnOp,
+    };
 
-    /// m ẍ + c ẋ + k x = u with states (p, q) = (m v, x) and y = q: the bond-graph
-    /// form of a driven mass-spring-damper.
-    struct Oscillator {
-        m: f64,
-        c: f64,
-        k: f64,
-        u: f64,
-    }
-
-    impl System for Oscillator {
-        fn n_states(&self) -> usize {
-            2
-        }
-        fn n_roots(&self) -> usize {
-            0
-        }
-        fn n_outputs(&self) -> usize {
-            2
-        }
-        fn initial_state(&mut self, _t0: f64, x: &mut [f64]) {
-            x.fill(0.0);
-        }
-        fn init_modes(&mut self, _t: f64, _x: &[f64]) {}
-        fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
-            let v = x[0] / self.m;
-            dx[0] = self.u - self.c * v - self.k * x[1];
-            dx[1] = v;
-        }
-        fn roots(&mut self, _t: f64, _x: &[f64], _g: &mut [f64]) {}
-        fn apply_event(&mut self, _t: f64, _x: &mut [f64], _c: &[Crossing]) -> bool {
-            false
-        }
-        fn mode(&self, _root: usize) -> bool {
-            false
-        }
-        fn set_mode(&mut self, _root: usize, _value: bool) {}
-        fn outputs(&mut self, _t: f64, x: &[f64], y: &mut [f64]) {
-            // y0 = spring force (k x) + 0.5 u: a direct feed-through to check D.
-            y[0] = self.k * x[1] + 0.5 * self.u;
-            y[1] = x[1];
-        }
-    }
-
-    fn oscillator_linear(output: usize) -> Linear {
-        let make = |u| Oscillator {
-            m: 2.0,
-            c: 0.8,
-            k: 50.0,
-            u,
+    /// m ẍ + c ẋ + k x = u with states (p, q) = (m v, x): the bond-graph form of a
+    /// driven mass-spring-damper (m = 2, c = 0.8, k = 50), outputs y0 = k x + 0.5 u (a
+    /// direct feed-through, to check D) and y1 = x. `with_jacobian` adds the symbolic
+    /// Jacobian the compiler would emit, so A comes from it instead of dual numbers.
+    fn oscillator(with_jacobian: bool) -> System {
+        let n = NodeId;
+        let nodes = vec![
+            Node::Const(2.0),                       // 0: m
+            Node::Const(0.8),                       // 1: c
+            Node::Const(50.0),                      // 2: k
+            Node::Const(0.0),                       // 3: u
+            Node::Param(0),                         // 4
+            Node::Param(1),                         // 5
+            Node::Param(2),                         // 6
+            Node::Param(3),                         // 7
+            Node::State(0),                         // 8: p
+            Node::State(1),                         // 9: x
+            Node::Binary(BinOp::Div, n(8), n(4)),   // 10: v = p/m
+            Node::Binary(BinOp::Mul, n(5), n(10)),  // 11: c v
+            Node::Binary(BinOp::Mul, n(6), n(9)),   // 12: k x
+            Node::Binary(BinOp::Sub, n(7), n(11)),  // 13: u − c v
+            Node::Binary(BinOp::Sub, n(13), n(12)), // 14: ṗ
+            Node::Const(0.5),                       // 15
+            Node::Binary(BinOp::Mul, n(15), n(7)),  // 16: 0.5 u
+            Node::Binary(BinOp::Add, n(12), n(16)), // 17: y0
+            Node::Binary(BinOp::Div, n(5), n(4)),   // 18: c/m
+            Node::Unary(UnOp::Neg, n(18)),          // 19: ∂ṗ/∂p
+            Node::Unary(UnOp::Neg, n(6)),           // 20: ∂ṗ/∂x
+            Node::Binary(BinOp::Div, n(15), n(15)), // 21: 1
+            Node::Binary(BinOp::Div, n(21), n(4)),  // 22: ∂ẋ/∂p = 1/m
+        ];
+        let param = |name: &str, value: u32| Param {
+            name: name.into(),
+            value: n(value),
+            overridable: true,
         };
-        let (mut nominal, mut plus, mut minus) = (make(0.0), make(1e-3), make(-1e-3));
-        linearize(Point {
-            t: 0.0,
-            x: &[0.3, -0.1],
-            nominal: &mut nominal,
-            plus: &mut plus,
-            minus: &mut minus,
-            du: 1e-3,
+        let state = |name: &str| State {
+            name: name.into(),
+            element: name.into(),
+            kind: StateKind::Momentum,
+            init: n(3),
+        };
+        let entry = |row, col, value| JacEntry {
+            row,
+            col,
+            value: n(value),
+        };
+        System {
+            name: "Oscillator".into(),
+            nodes,
+            params: vec![param("m", 0), param("c", 1), param("k", 2), param("u", 3)],
+            states: vec![state("p"), state("x")],
+            vars: vec![],
+            steps: vec![],
+            derivatives: vec![n(14), n(10)],
+            outputs: vec![
+                Output {
+                    name: "y0".into(),
+                    value: n(17),
+                },
+                Output {
+                    name: "y1".into(),
+                    value: n(9),
+                },
+            ],
+            relations: vec![],
+            jacobian: with_jacobian
+                .then(|| vec![entry(0, 0, 19), entry(0, 1, 20), entry(1, 0, 22)]),
+            experiment: Experiment::default(),
+        }
+    }
+
+    fn oscillator_linear(output: usize, with_jacobian: bool) -> Linear {
+        let system = oscillator(with_jacobian);
+        linearize_exact(&Operating {
+            system: &system,
+            overrides: &[],
+            input: "u",
             output,
+            t: 0.0,
+            x: Some(&[0.3, -0.1]),
         })
+        .unwrap()
     }
 
     #[test]
-    fn linearization_matches_the_hand_derived_matrices() {
-        let lin = oscillator_linear(0);
-        // A = [[-c/m, -k], [1/m, 0]], B = [1, 0], C = [0, k], D = 0.5.
-        let expected = [[-0.4, -50.0], [0.5, 0.0]];
-        for (i, row) in expected.iter().enumerate() {
-            for (j, &v) in row.iter().enumerate() {
-                assert!(
-                    (lin.a[(i, j)] - v).abs() < 1e-6,
-                    "A[{i}][{j}] = {}",
-                    lin.a[(i, j)]
-                );
+    fn linearization_is_exact_with_and_without_the_symbolic_jacobian() {
+        for with_jacobian in [true, false] {
+            let lin = oscillator_linear(0, with_jacobian);
+            // A = [[-c/m, -k], [1/m, 0]], B = [1, 0], C = [0, k], D = 0.5: exactly,
+            // every entry being one or two correctly rounded operations.
+            let expected = [[-0.4, -50.0], [0.5, 0.0]];
+            for (i, row) in expected.iter().enumerate() {
+                for (j, &v) in row.iter().enumerate() {
+                    assert_eq!(lin.a[(i, j)], v, "A[{i}][{j}], jacobian {with_jacobian}");
+                }
             }
+            assert_eq!((lin.b[0], lin.b[1]), (1.0, 0.0));
+            assert_eq!((lin.c[0], lin.c[1]), (0.0, 50.0));
+            assert_eq!(lin.d, 0.5);
         }
-        assert!((lin.b[0] - 1.0).abs() < 1e-9 && lin.b[1].abs() < 1e-9);
-        assert!(lin.c[0].abs() < 1e-6 && (lin.c[1] - 50.0).abs() < 1e-6);
-        assert!((lin.d - 0.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn overridden_parameters_are_constants_of_the_linearization() {
+        // With u as the input and the override list setting k, D is still 0.5 and the
+        // C row still k: an overridden parameter is a constant, not the input.
+        let system = oscillator(true);
+        let lin = linearize_exact(&Operating {
+            system: &system,
+            overrides: &[("k".into(), 8.0)],
+            input: "u",
+            output: 0,
+            t: 0.0,
+            x: None,
+        })
+        .unwrap();
+        assert_eq!((lin.c[1], lin.d, lin.a[(0, 1)]), (8.0, 0.5, -8.0));
+        let unknown = Operating {
+            system: &system,
+            overrides: &[],
+            input: "nope",
+            output: 0,
+            t: 0.0,
+            x: None,
+        };
+        assert!(linearize_exact(&unknown).is_err());
     }
 
     #[test]
     fn response_is_the_closed_form_transfer_function() {
         // X(s)/U(s) = 1 / (m s² + c s + k).
-        let lin = oscillator_linear(1);
+        let lin = oscillator_linear(1, true);
         for r in lin.response(&log_grid(0.1, 100.0, 31)) {
             let den = Complex::new(50.0 - 2.0 * r.w * r.w, 0.8 * r.w);
             let exact = Complex::new(1.0, 0.0) / den;
             assert!(
-                (r.magnitude - exact.norm()).abs() < 1e-6 * exact.norm(),
+                (r.magnitude - exact.norm()).abs() < 1e-12 * exact.norm(),
                 "w = {}",
                 r.w
             );
             let phase = exact.arg().to_degrees();
             assert!(
-                (r.phase_deg - phase).abs() < 1e-4,
+                (r.phase_deg - phase).abs() < 1e-9,
                 "w = {}: {} vs {phase}",
                 r.w,
                 r.phase_deg
             );
         }
-        // At resonance-free DC the gain is 1/k.
-        assert!((lin.transfer(1e-9).unwrap().norm() - 1.0 / 50.0).abs() < 1e-9);
+        assert!((lin.transfer(1e-9).unwrap().norm() - 1.0 / 50.0).abs() < 1e-15);
     }
 
     #[test]
     fn poles_give_natural_frequency_and_damping() {
         // wn = sqrt(k/m) = 5, zeta = c / (2 sqrt(k m)) = 0.8 / 20 = 0.04.
-        let poles = oscillator_linear(1).poles();
+        let poles = oscillator_linear(1, true).poles();
         assert_eq!(poles.len(), 2);
         for pole in poles {
-            assert!((pole.natural_frequency - 5.0).abs() < 1e-6);
-            assert!((pole.damping - 0.04).abs() < 1e-6);
+            assert!((pole.natural_frequency - 5.0).abs() < 1e-12);
+            assert!((pole.damping - 0.04).abs() < 1e-12);
         }
     }
 

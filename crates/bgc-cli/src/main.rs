@@ -18,6 +18,7 @@ fn main() -> ExitCode {
         Command::Freq(args) => commands::freq::run(args),
         Command::Sweep(args) => commands::sweep::run(args),
         Command::Doc(args) => commands::doc::run(args),
+        Command::Plot(args) => commands::plot::run(args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

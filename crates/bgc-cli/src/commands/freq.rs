@@ -1,22 +1,22 @@
 //! `bgc freq FILE --input SOURCE --output NAME …`: the linearized frequency response
 //! from the value a source element imposes to an output, around the initial state.
 //!
-//! The source is perturbed through a hidden parameter: before causality the CLI adds
-//! `__bgc_freq_input` (value 0) to the source's law (`e = φ` becomes
-//! `e = φ + __bgc_freq_input`), so any source law works, constant or not. `--input` may
-//! also name an overridable parameter, which is then perturbed directly.
+//! The input is a hidden parameter: before causality the CLI adds `__bgc_freq_input`
+//! (value 0) to the source's law (`e = φ` becomes `e = φ + __bgc_freq_input`), so any
+//! source law works, constant or not; `--input` may also name an overridable
+//! parameter. The linearization is exact (symbolic Jacobian and dual numbers, see
+//! `crate::freq::exact`), around the initial state at the experiment's start time.
 
 use std::fmt::Write as _;
 
 use bgc_compiler::graph::{BinOp, BondGraph, ElementKind, Expr, Param, ParamId, Var};
 use bgc_compiler::interp::Program;
 use bgc_compiler::ode;
-use bgc_runtime::System;
 
 use crate::args::FreqArgs;
 use crate::commands::{sim::plot_path, write_text};
 use crate::error::CliError;
-use crate::freq::{Linear, Point, Pole, Response, linearize, log_grid};
+use crate::freq::{Linear, Operating, Pole, Response, linearize_exact, log_grid};
 use crate::output::fmt_number;
 use crate::pipeline::{Session, build_from};
 use crate::plot::{self, Panel};
@@ -24,9 +24,6 @@ use crate::run::output_names;
 
 /// The hidden parameter added to the source's law.
 const HOOK: &str = "__bgc_freq_input";
-/// The input perturbation for central differences. The response is linear in it for
-/// linear models, and small against typical source values for the rest.
-const DU: f64 = 1e-4;
 
 pub fn run(args: &FreqArgs) -> Result<(), CliError> {
     if !(args.from > 0.0 && args.to > args.from && args.from.is_finite() && args.to.is_finite()) {
@@ -38,18 +35,7 @@ pub fn run(args: &FreqArgs) -> Result<(), CliError> {
     if args.points == 0 {
         return Err(CliError::usage("--points must be at least 1"));
     }
-    let mut session = Session::open(&args.model)?;
-    let mut input_param = HOOK.to_string();
-    let built = build_from(&mut session, args.model.model.as_deref(), |graph| {
-        if let Some(param) = add_hook(graph, &args.input)? {
-            input_param = param;
-        }
-        Ok(())
-    });
-    session.report()?;
-    let (_graph, system) = built?.ok_or_else(CliError::reported)?;
-
-    let linear = linearize_system(&system, args, &input_param)?;
+    let (system, linear) = linearized(args)?;
     let grid = log_grid(args.from, args.to, args.points);
     let response = linear.response(&grid);
     eprint!("{}", describe_poles(&linear.poles()));
@@ -62,6 +48,23 @@ pub fn run(args: &FreqArgs) -> Result<(), CliError> {
         eprintln!("plot written to {}", path.display());
     }
     Ok(())
+}
+
+/// Compile the model with the input hook and linearize it exactly at the initial
+/// state: what `bgc freq` computes before it evaluates the response.
+pub fn linearized(args: &FreqArgs) -> Result<(ode::System, Linear), CliError> {
+    let mut session = Session::open(&args.model)?;
+    let mut input_param = HOOK.to_string();
+    let built = build_from(&mut session, args.model.model.as_deref(), |graph| {
+        if let Some(param) = add_hook(graph, &args.input)? {
+            input_param = param;
+        }
+        Ok(())
+    });
+    session.report()?;
+    let (_graph, system) = built?.ok_or_else(CliError::reported)?;
+    let linear = linearize_system(&system, args, &input_param)?;
+    Ok((system, linear))
 }
 
 /// Add the hidden input to the law of the source named `input`. `Ok(Some(name))`
@@ -134,19 +137,9 @@ fn linearize_system(
     args: &FreqArgs,
     input: &str,
 ) -> Result<Linear, CliError> {
-    let program = |du: f64| {
-        let mut overrides = args.params.clone();
-        let base = overrides
-            .iter()
-            .find(|(n, _)| n == input)
-            .map_or(0.0, |(_, v)| *v);
-        overrides.retain(|(n, _)| n != input);
-        overrides.push((input.to_string(), base + du));
-        Program::new(system, &overrides).map_err(|e| CliError::usage(e.to_string()))
-    };
-    let mut nominal = program(0.0)?;
-    let (mut plus, mut minus) = (program(DU)?, program(-DU)?);
-    let names = output_names(system, nominal.n_outputs());
+    // The same check `sim` makes, so a mistyped --param is a usage error here too.
+    Program::new(system, &args.params).map_err(|e| CliError::usage(e.to_string()))?;
+    let names = output_names(system, output_count(system));
     let Some(output) = names.iter().position(|n| *n == args.output) else {
         return Err(CliError::usage(format!(
             "`{}` is not an output of the model (outputs: {})",
@@ -154,18 +147,24 @@ fn linearize_system(
             names.join(", ")
         )));
     };
-    let t0 = system.experiment.start.unwrap_or(0.0);
-    let mut x0 = vec![0.0; nominal.n_states()];
-    nominal.initial_state(t0, &mut x0);
-    Ok(linearize(Point {
-        t: t0,
-        x: &x0,
-        nominal: &mut nominal,
-        plus: &mut plus,
-        minus: &mut minus,
-        du: DU,
+    linearize_exact(&Operating {
+        system,
+        overrides: &args.params,
+        input,
         output,
-    }))
+        t: system.experiment.start.unwrap_or(0.0),
+        x: None,
+    })
+    .map_err(CliError::usage)
+}
+
+/// The recorded columns: the outputs, or every state when there are none.
+fn output_count(system: &ode::System) -> usize {
+    if system.outputs.is_empty() {
+        system.states.len()
+    } else {
+        system.outputs.len()
+    }
 }
 
 fn csv(response: &[Response]) -> String {

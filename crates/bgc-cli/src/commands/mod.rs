@@ -4,6 +4,7 @@ pub mod check;
 pub mod compile;
 pub mod doc;
 pub mod freq;
+pub mod plot;
 pub mod sim;
 mod sim_compiled;
 pub mod sweep;

@@ -89,8 +89,8 @@ pub fn run(args: &PlotArgs) -> Result<(), CliError> {
     for path in &args.files {
         let text = std::fs::read_to_string(path)
             .map_err(|e| CliError::usage(format!("cannot read `{}`: {e}", path.display())))?;
-        let table = parse_csv(&text)
-            .map_err(|e| CliError::usage(format!("`{}`: {e}", path.display())))?;
+        let table =
+            parse_csv(&text).map_err(|e| CliError::usage(format!("`{}`: {e}", path.display())))?;
         tables.push(table);
     }
     let names: Vec<String> = if args.labels.is_empty() {
@@ -105,8 +105,10 @@ pub fn run(args: &PlotArgs) -> Result<(), CliError> {
 }
 
 fn file_label(path: &Path) -> String {
-    path.file_stem()
-        .map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into_owned())
+    path.file_stem().map_or_else(
+        || path.display().to_string(),
+        |s| s.to_string_lossy().into_owned(),
+    )
 }
 
 fn panels(tables: &[CsvTable], names: &[String], args: &PlotArgs) -> Result<Vec<Panel>, CliError> {
@@ -168,7 +170,10 @@ mod tests {
             parse_csv("t,x\n0,1\n1,abc\n").unwrap_err(),
             "line 3: not a row of numbers: `1,abc`"
         );
-        assert_eq!(parse_csv("t,x\n0\n").unwrap_err(), "line 2: 1 values for 2 columns");
+        assert_eq!(
+            parse_csv("t,x\n0\n").unwrap_err(),
+            "line 2: 1 values for 2 columns"
+        );
         assert!(parse_csv("# only a comment\n").is_err());
     }
 
@@ -189,7 +194,10 @@ mod tests {
         let panels = panels(&[a.clone(), b], &names, &args).unwrap();
         assert_eq!(panels.len(), 1);
         assert_eq!(panels[0].curves.len(), 2);
-        assert_eq!(panels[0].curves[1], ("rs".to_string(), vec![(0.0, 0.0), (1.0, 1.0)]));
+        assert_eq!(
+            panels[0].curves[1],
+            ("rs".to_string(), vec![(0.0, 0.0), (1.0, 1.0)])
+        );
         let bad = PlotArgs {
             columns: vec!["pitch".into()],
             ..args

@@ -45,10 +45,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     if let Some(point) = grid.first() {
         Program::new(&system, point).map_err(|e| CliError::usage(e.to_string()))?;
     }
-    let results: Vec<Measures> = grid
-        .par_iter()
-        .map(|point| run_point(&system, &options, point))
-        .collect();
+    let results = run_grid(&system, &options, &grid, Parallel::Yes);
 
     let names = {
         let probe = Program::new(&system, &grid[0]).map_err(|e| CliError::usage(e.to_string()))?;
@@ -95,7 +92,35 @@ pub fn grid(axes: &[(String, Vec<f64>)]) -> Vec<Vec<(String, f64)>> {
     points
 }
 
-fn run_point(system: &ode::System, options: &Options, point: &[(String, f64)]) -> Measures {
+/// Whether [`run_grid`] spreads its runs over rayon's threads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Parallel {
+    Yes,
+    No,
+}
+
+/// One run per grid point, reported in grid order either way. Each run owns its
+/// interpreter and shares nothing mutable, so the results do not depend on `parallel`.
+pub fn run_grid(
+    system: &ode::System,
+    options: &Options,
+    grid: &[Vec<(String, f64)>],
+    parallel: Parallel,
+) -> Vec<Measures> {
+    match parallel {
+        Parallel::Yes => grid
+            .par_iter()
+            .map(|point| run_point(system, options, point))
+            .collect(),
+        Parallel::No => grid
+            .iter()
+            .map(|point| run_point(system, options, point))
+            .collect(),
+    }
+}
+
+/// Simulate one grid point (parameter overrides) and measure its outputs.
+pub fn run_point(system: &ode::System, options: &Options, point: &[(String, f64)]) -> Measures {
     let mut program = match Program::new(system, point) {
         Ok(program) => program,
         Err(e) => {

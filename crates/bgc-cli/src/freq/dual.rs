@@ -50,12 +50,11 @@ pub struct Tangent {
 /// Differentiate every derivative and output of `sys` at `at` along `dir`.
 pub fn tangent(sys: &System, at: &At<'_>, dir: &Direction<'_>) -> Tangent {
     let params = param_duals(sys, at.params, dir);
-    let x: Vec<Dual> = at
-        .x
-        .iter()
-        .zip(dir.states)
-        .map(|(&v, &d)| Dual { v, d })
-        .collect();
+    let x: Vec<Dual> =
+        at.x.iter()
+            .zip(dir.states)
+            .map(|(&v, &d)| Dual { v, d })
+            .collect();
     // The loops' solutions come from the reference evaluator; only their derivatives
     // are computed here.
     let solved = ode_eval::evaluate(sys, at.t, at.x, at.params, at.modes).vars;
@@ -180,7 +179,10 @@ impl Evaluator<'_> {
         let j = DMatrix::from_row_iterator(n, n, jacobian.iter().map(|&id| self.eval(id).v));
         // Nodes read through the loop's variables were cached with a zero derivative.
         self.cache.fill(None);
-        let dv = j.lu().solve(&r).unwrap_or_else(|| DVector::from_element(n, f64::NAN));
+        let dv = j
+            .lu()
+            .solve(&r)
+            .unwrap_or_else(|| DVector::from_element(n, f64::NAN));
         for (k, &v) in vars.iter().enumerate() {
             self.vars[v as usize] = Dual {
                 v: solved[v as usize],
@@ -258,4 +260,60 @@ fn call(f: Func, a: Dual, b: Dual) -> Dual {
         Func::Hypot => (x * a.d + b.v * b.d) / v,
     };
     Dual { v, d }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Central difference of `f` at `x`, step 1e-6: about 1e-9 relative accuracy for
+    /// these smooth functions, an independent check of the hand-written derivatives.
+    fn central(f: impl Fn(f64) -> f64, x: f64) -> f64 {
+        let h = 1e-6;
+        (f(x + h) - f(x - h)) / (2.0 * h)
+    }
+
+    #[test]
+    fn every_function_derivative_matches_central_differences() {
+        // Points inside every domain (asin/acos need |x| < 1, log x > 0) and away
+        // from kinks (abs, min, max at 0.3 vs 0.7).
+        let (x, y) = (0.3, 0.7);
+        for f in Func::ALL {
+            for (da, db) in [(1.0, 0.0), (0.0, 1.0)] {
+                if f.arity() == 1 && db != 0.0 {
+                    continue;
+                }
+                let dual = call(f, Dual { v: x, d: da }, Dual { v: y, d: db }).d;
+                let eval = |s: f64| {
+                    let (a, b) = (x + s * da, y + s * db);
+                    if f.arity() == 1 {
+                        f.eval(&[a])
+                    } else {
+                        f.eval(&[a, b])
+                    }
+                };
+                let numeric = central(eval, 0.0);
+                assert!(
+                    (dual - numeric).abs() < 1e-7 * numeric.abs().max(1.0),
+                    "{f:?} along ({da}, {db}): {dual} vs {numeric}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn arithmetic_and_power_derivatives() {
+        let (a, b) = (Dual { v: 1.5, d: 1.0 }, Dual { v: 2.5, d: 0.0 });
+        // d(a·b) = b, d(a/b) = 1/b, d(a^b) = b a^(b−1), all with da = 1.
+        assert_eq!(binary(BinOp::Mul, a, b).d, 2.5);
+        assert_eq!(binary(BinOp::Div, a, b).d, 1.0 / 2.5);
+        let pow = binary(BinOp::Pow, a, b).d;
+        assert!((pow - 2.5 * 1.5_f64.powf(1.5)).abs() < 1e-14);
+        // d(b^a)/da = b^a ln b; a constant base 0 to a constant power has slope 0.
+        let exp = binary(BinOp::Pow, b, a).d;
+        assert!((exp - 2.5_f64.powf(1.5) * 2.5_f64.ln()).abs() < 1e-13);
+        let zero = Dual::constant(0.0);
+        assert_eq!(binary(BinOp::Pow, zero, Dual::constant(2.0)).d, 0.0);
+        assert_eq!(binary(BinOp::Lt, a, b), Dual::constant(1.0));
+    }
 }

@@ -36,7 +36,11 @@ pub fn linearize_exact(op: &Operating<'_>) -> Result<Linear, String> {
     };
     // A model without outputs records its states (see `run::output_names`).
     let state_output = sys.outputs.is_empty();
-    let n_outputs = if state_output { sys.states.len() } else { sys.outputs.len() };
+    let n_outputs = if state_output {
+        sys.states.len()
+    } else {
+        sys.outputs.len()
+    };
     if op.output >= n_outputs {
         return Err(format!("no output number {}", op.output));
     }
@@ -97,7 +101,11 @@ pub fn linearize_exact(op: &Operating<'_>) -> Result<Linear, String> {
         a,
         b: DVector::from_vec(by_input.derivatives),
         c,
-        d: if state_output { 0.0 } else { by_input.outputs[op.output] },
+        d: if state_output {
+            0.0
+        } else {
+            by_input.outputs[op.output]
+        },
     })
 }
 
