@@ -38,16 +38,66 @@ const SILENT_IN_FAST: [&str; 13] = [
     "lbracket", "rbracket", "unit_pow",
 ];
 
+/// Rules that `grammar_fast.pest` defines differently, for speed: each accepts exactly
+/// the language of its `grammar.pest` original and yields the same pairs, but fails
+/// sooner. The named grammar keeps the plain forms, since which alternatives pest tried
+/// decides what a syntax error says was expected.
+#[cfg(test)]
+const FAST_OVERRIDES: [(&str, &str); 7] = [
+    // Names mostly contain lowercase letters and digits: test those first.
+    (
+        "ident_char",
+        "ident_char = _{ 'a'..'z' | '0'..'9' | 'A'..'Z' | \"_\" }",
+    ),
+    // No keyword starts with these characters, so a name starting with one needs no
+    // keyword test (eleven failed alternatives).
+    (
+        "ident",
+        "ident   = @{ non_keyword_start ~ ident_char* | !keyword ~ ASCII_ALPHA_LOWER ~ ident_char* }",
+    ),
+    (
+        "kind",
+        "kind          = @{ (\"0\" | \"1\") ~ !(ident_char | \".\") | non_keyword_start ~ ident_char* | !keyword ~ ASCII_ALPHA_LOWER ~ ident_char* }\n\
+         non_keyword_start = _{ 'A'..'Z' | 'b'..'b' | 'd'..'d' | 'g'..'h' | 'j'..'l' | 'q'..'s' | 'v'..'z' | \"_\" }",
+    ),
+    // One call matches a whole run of blanks, instead of one call (and a `COMMENT`
+    // attempt) per character; the implicit `WHITESPACE*` accepts the same text.
+    (
+        "WHITESPACE",
+        r#"WHITESPACE = _{ (' '..' ' | '\t'..'\n' | '\r'..'\r' | "\u{FEFF}")+ }"#,
+    ),
+    // Keyword statements start with a keyword and the others (a kind, a name or a port)
+    // never do, so one `keyword` test spares five failed keyword rules per declaration
+    // or bond chain.
+    (
+        "stmt",
+        "stmt = _{ &keyword ~ (port_stmt | param_stmt | input_stmt | output_stmt | experiment) | decl | bonds }",
+    ),
+    // Every operator starts with one of these characters; an expression usually ends
+    // at `,`, `;` or `)`, where thirteen failed operator rules are spared.
+    (
+        "infix",
+        "infix  = _{ &('*'..'+' | '-'..'-' | '/'..'/' | '<'..'>' | '!'..'!' | '^'..'^' | 'a'..'a' | 'o'..'o') ~ (or | and | le | ge | lt | gt | eq | ne | add | sub | mul | div | pow) }",
+    ),
+    (
+        "prefix",
+        "prefix = _{ &('i'..'i' | '-'..'-' | 'n'..'n') ~ (if_head | neg | not) }",
+    ),
+];
+
 /// `grammar_fast.pest` as derived from `grammar.pest`.
 #[cfg(test)]
 pub(crate) fn fast_grammar(detailed: &str) -> String {
     let mut out = String::from(
         "// GENERATED from grammar.pest by `grammar::fast_grammar` (run the parser's unit tests\n\
-         // with UPDATE_EXPECT=1 to regenerate); punctuation rules are silent here. Do not edit.\n",
+         // with UPDATE_EXPECT=1 to regenerate); punctuation rules are silent here, and the\n\
+         // rules in `FAST_OVERRIDES` are rewritten to fail sooner. Do not edit.\n",
     );
     for line in detailed.lines() {
         let name = line.split_whitespace().next().unwrap_or("");
-        if SILENT_IN_FAST.contains(&name) {
+        if let Some((_, rule)) = FAST_OVERRIDES.iter().find(|(n, _)| *n == name) {
+            out.push_str(rule);
+        } else if SILENT_IN_FAST.contains(&name) {
             out.push_str(&line.replacen("= {", "= _{", 1));
         } else {
             out.push_str(line);
@@ -55,6 +105,13 @@ pub(crate) fn fast_grammar(detailed: &str) -> String {
         out.push('\n');
     }
     out
+}
+
+/// Whether the fast and the named grammar both accept `text` or both reject it.
+#[cfg(test)]
+pub(crate) fn grammars_agree(text: &str) -> bool {
+    let fast = fast::FastParser::parse(Rule::file, text).is_ok();
+    fast == detailed::DetailedParser::parse(Named::file, text).is_ok()
 }
 
 /// Parses a whole file into its `file` pair.

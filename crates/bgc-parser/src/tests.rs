@@ -2,6 +2,7 @@
 
 mod diagnostics;
 mod expressions;
+mod grammars;
 mod statements;
 
 use expect_test::Expect;
