@@ -1,14 +1,15 @@
 //! The thesis's linear models against closed forms derived by hand: SDOF base
-//! excitation (passive, Eq. 3; skyhook, Eq. 4) by simulation, the DC motor's two-pole
-//! step response and an R–C discharge.
+//! excitation (passive, Eq. 3; skyhook, Eq. 4) by simulation and by `bgc freq`'s exact
+//! linearization, the DC motor's two-pole step response and an R–C discharge.
 
 use std::path::{Path, PathBuf};
 
-use bgc_cli::args::{ModelArgs, SolverArgs};
-use bgc_cli::{pipeline, run};
+use bgc_cli::args::{FreqArgs, ModelArgs, SolverArgs};
+use bgc_cli::{commands, freq, pipeline, run};
 use bgc_compiler::interp::Program;
 use bgc_compiler::ode;
 use bgc_runtime::Trace;
+use nalgebra::Complex;
 
 /// A file of the workspace (`models/…`, `tests/data/…`).
 pub(crate) fn workspace_file(relative: &str) -> PathBuf {
@@ -222,4 +223,103 @@ fn rc_discharge_is_an_exponential() {
     );
     assert_eq!(trace.len(), 501);
     assert!(worst < 1e-8, "{worst}");
+}
+
+/// `bgc freq MODEL --input base --output v_body --param zeta=…`, linearized as the
+/// command does it (the base's velocity in, the body's out: their ratio is the
+/// displacement transmissibility).
+fn sdof_linear(model: &str, zeta: f64) -> bgc_cli::freq::Linear {
+    let args = FreqArgs {
+        model: ModelArgs {
+            file: workspace_file(model),
+            model: None,
+            libs: Vec::new(),
+            stdlib: None,
+        },
+        input: "base".into(),
+        output: "v_body".into(),
+        from: 1.0,
+        to: 50.0,
+        points: 12,
+        params: vec![("zeta".into(), zeta)],
+        out: None,
+        plot: None,
+    };
+    match commands::freq::linearized(&args) {
+        Ok((_system, linear)) => linear,
+        Err(err) => panic!("freq {model}: {err:?}"),
+    }
+}
+
+/// Eq. 3 and Eq. 4 as complex ratios, for the phase: passive (k + jcω)/(k − mω² + jcω),
+/// skyhook k/(k − mω² + jcω); over k, with r = ω/ω_n and c/k = 2ζ/ω_n.
+fn closed_form_phase_deg(passive: bool, zeta: f64, r: f64) -> f64 {
+    let den = Complex::new(1.0 - r * r, 2.0 * zeta * r);
+    let num = if passive {
+        Complex::new(1.0, 2.0 * zeta * r)
+    } else {
+        Complex::new(1.0, 0.0)
+    };
+    (num / den).arg().to_degrees()
+}
+
+#[test]
+fn freq_matches_eq_3_and_eq_4_to_1e_9() {
+    let grid = freq::log_grid(1.0, 50.0, 12);
+    for (model, passive) in [
+        ("models/sdof_passive.bg", true),
+        ("models/sdof_skyhook.bg", false),
+    ] {
+        let closed_form = if passive {
+            passive_transmissibility
+        } else {
+            skyhook_transmissibility
+        };
+        for zeta in [0.2, 0.5, 1.2] {
+            let linear = sdof_linear(model, zeta);
+            let response = linear.response(&grid);
+            assert_eq!(response.len(), grid.len());
+            let mut worst = 0.0_f64;
+            for r in &response {
+                let ratio = r.w / OMEGA_N;
+                let exact = closed_form(zeta, ratio);
+                let error = (r.magnitude - exact).abs() / exact;
+                worst = worst.max(error);
+                assert!(
+                    error < 1e-9,
+                    "{model} ζ = {zeta}, w = {}: {} vs {exact}",
+                    r.w,
+                    r.magnitude
+                );
+                let phase = closed_form_phase_deg(passive, zeta, ratio);
+                assert!(
+                    (r.phase_deg - phase).abs() < 1e-7,
+                    "{model} w = {}: phase {} vs {phase}",
+                    r.w,
+                    r.phase_deg
+                );
+            }
+            println!("freq {model} zeta={zeta}: worst relative error over 12 points {worst:e}");
+            // Poles: the Df detectors are pure integrators (two zero eigenvalues); the
+            // oscillator is s² + 2ζω_n s + ω_n², so its poles have |λ| = ω_n and damping
+            // ζ when ζ < 1, and are real with product ω_n² and sum −2ζω_n when ζ > 1.
+            let moving: Vec<_> = linear
+                .poles()
+                .into_iter()
+                .filter(|p| p.natural_frequency > 1e-9)
+                .collect();
+            assert_eq!(moving.len(), 2, "{model}: {:?}", linear.poles());
+            if zeta < 1.0 {
+                for p in &moving {
+                    assert!((p.natural_frequency - OMEGA_N).abs() < 1e-9 * OMEGA_N);
+                    assert!((p.damping - zeta).abs() < 1e-9);
+                }
+            } else {
+                let (l1, l2) = (moving[0].value, moving[1].value);
+                assert!(l1.im.abs() < 1e-9 && l2.im.abs() < 1e-9);
+                assert!((l1.re * l2.re - OMEGA_N * OMEGA_N).abs() < 1e-9 * OMEGA_N * OMEGA_N);
+                assert!((l1.re + l2.re + 2.0 * zeta * OMEGA_N).abs() < 1e-9 * OMEGA_N);
+            }
+        }
+    }
 }

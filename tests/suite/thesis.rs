@@ -2,9 +2,11 @@
 //! passive bicycle, and the semi-active sweep.
 
 use bgc_cli::args::SolverArgs;
+use bgc_cli::commands::sweep::{self, Parallel};
+use bgc_cli::run;
 use bgc_runtime::Trace;
 
-use crate::closed_form::{build_model, column, simulate};
+use crate::closed_form::{build_model, column, passive_transmissibility, simulate};
 
 #[test]
 fn stiff_hydraulics_need_far_fewer_steps_with_a_stiff_solver() {
@@ -146,4 +148,51 @@ fn rs_and_passive_bicycles_compared() {
     );
     assert!((heave_integral - bump_integral).abs() < 2e-3 * bump_integral);
     assert!(pitch_integral.abs() < 2e-3 * pitch_scale);
+}
+
+#[test]
+fn semiactive_sweep_is_the_serial_runs_in_grid_order_and_passive_at_ratio_one() {
+    // Fig. 3.20's sweep over ω/ω_n, with a second axis F_min/F_max ∈ {1, 0.1}: at 1 the
+    // on-off damper is the passive one (c_min = c_max), whose steady ratio is Eq. 3.
+    // Runs of 10 s: the slowest transient (ζ = 0.2, σ = 2 s⁻¹) is below e^{−16} of its
+    // start when the amplitude window (the last 20 %, 8–10 s ≥ one period at r = 0.5)
+    // opens.
+    let system = build_model("models/sdof_semiactive.bg");
+    let options = run::options(&system.experiment, &SolverArgs::default()).expect("options");
+    let ratios = [0.5, 1.0, 1.5, 2.0, 3.0];
+    let axes = vec![
+        ("force_ratio".to_string(), vec![1.0, 0.1]),
+        ("freq_ratio".to_string(), ratios.to_vec()),
+    ];
+    let grid = sweep::grid(&axes);
+    let parallel = sweep::run_grid(&system, &options, &grid, Parallel::Yes);
+    let serial = sweep::run_grid(&system, &options, &grid, Parallel::No);
+    assert_eq!(parallel, serial, "parallel and serial sweeps differ");
+    let x_ratio = system
+        .outputs
+        .iter()
+        .position(|o| o.name == "x_ratio")
+        .expect("x_ratio output");
+    for (point, measures) in grid.iter().zip(&parallel) {
+        assert!(
+            measures.failure.is_none(),
+            "{point:?}: {:?}",
+            measures.failure
+        );
+        let (force_ratio, r) = (point[0].1, point[1].1);
+        let amplitude = measures.per_output[x_ratio].0;
+        if force_ratio == 1.0 {
+            let exact = passive_transmissibility(0.2, r);
+            println!(
+                "sweep, passive (F_min/F_max = 1) r = {r}: {amplitude:.5} (Eq. 3: {exact:.5})"
+            );
+            assert!(
+                (amplitude - exact).abs() < 0.01 * exact,
+                "r = {r}: {amplitude} vs {exact}"
+            );
+        } else {
+            println!("sweep, on-off skyhook (F_min/F_max = 0.1) r = {r}: {amplitude:.5}");
+            assert!(amplitude.is_finite() && amplitude > 0.0);
+        }
+    }
 }
