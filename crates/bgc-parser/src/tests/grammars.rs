@@ -65,8 +65,19 @@ const INSERTS: &[&str] = &[
     "k1: ",
 ];
 
+/// Every operator, prefix, keyword statement and kind of name the overrides special-case
+/// (names that start like keywords, every initial letter), with blanks of every kind.
+const CONSTRUCTS: &str = "\u{FEFF}model M {\r\n\tport p, q;\n  param a = 1 [kg*m^2/s];\n\
+    input u;\n    output y = if u == 1 and not (a != 2) or u <= 3 then -u ^ -2 else u >= 4;\n\
+    output z = u < 1 or u > 2 and u + 1 - 2 * 3 / 4 ^ 5 == 0;\n\
+    experiment { stop = 1 [s]; solver = \"rk4\" }\n\
+    Se an (e = port_x + iff + notx + thenx + orx + andy + usex + fnx); 0 b0; 1 c1;\n\
+    I d /* c */ (m = e.f + g.h.2 + f(i, j,) + k(l)) { x = m; n = o }\n\
+    R p1 (r = q1); C r1 {}; TF s1; GY t1; Sf u1; MSe v1; W w; x: y -> z.1 -> A;\n\
+    B -> C.p // done\n    -> D_e;\n}\nfn F(x, y,) = x * y;\nuse a::b::{G, H};\nuse c::I;\n";
+
 fn corpus() -> Vec<String> {
-    let mut texts = Vec::new();
+    let mut texts = vec![CONSTRUCTS.to_string()];
     for dir in ["tests/data/ok", "tests/data/err"] {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
         let mut paths: Vec<_> = std::fs::read_dir(&dir)
@@ -97,6 +108,10 @@ fn boundary(text: &str, rng: &mut fastrand::Rng) -> usize {
 fn both_grammars_agree_on_the_corpus() {
     let texts = corpus();
     assert!(texts.len() > 20, "the corpus has {} files", texts.len());
+    let constructs = crate::tests::source(CONSTRUCTS);
+    if let Err(diag) = crate::parse(&constructs) {
+        panic!("the constructs do not parse: {}", diag.message);
+    }
     for text in &texts {
         assert!(grammars_agree(text), "the grammars disagree on:\n{text}");
     }
