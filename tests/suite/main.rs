@@ -4,4 +4,6 @@ mod tidy;
 mod closed_form;
 mod thesis;
 mod malformed;
-mod examples;
+mod props;
+mod faults;
+mod determinism;
