@@ -14,6 +14,8 @@ use interp_support::Builder;
 const M: f64 = 1.5;
 const K: f64 = 40.0;
 const C: f64 = 0.3;
+/// Timing rounds per figure (informational printout only).
+const ROUNDS: usize = 5;
 
 /// States `[p0, q0, p1, q1, …]`. Cell i: v_i = p_i/m, rel_i = v_{i−1} − v_i (the wall
 /// for i = 0), force_i = k·q_i + c·rel_i; ṗ_i = force_i − force_{i+1}, q̇_i = rel_i.
@@ -72,6 +74,9 @@ struct HandWritten {
 }
 
 impl HandWritten {
+    // Kept out of line so a profiler (`valgrind --tool=callgrind
+    // --toggle-collect='*HandWritten*rhs*'`) can count its instructions alone.
+    #[inline(never)]
     fn rhs(&mut self, x: &[f64], dx: &mut [f64]) {
         let n = self.v.len();
         for i in 0..n {
@@ -114,16 +119,21 @@ fn check(n: usize, calls: u32) {
     // A spot check against the formula itself: the last cell's q̇ is v_{n−2} − v_{n−1}.
     assert_eq!(dx_i[2 * n - 1], x[2 * n - 4] / M - x[2 * n - 2] / M);
 
-    let start = Instant::now();
-    for _ in 0..calls {
-        program.rhs(0.0, &x, &mut dx_i);
-    }
-    let interp = start.elapsed().as_nanos() as f64 / f64::from(calls);
-    let start = Instant::now();
-    for _ in 0..calls {
-        hand.rhs(std::hint::black_box(&x), &mut dx_h);
-    }
-    let handwritten = start.elapsed().as_nanos() as f64 / f64::from(calls);
+    // The best of several rounds: on a loaded machine the minimum is the figure least
+    // disturbed by other processes.
+    let best_of = |f: &mut dyn FnMut()| {
+        (0..ROUNDS)
+            .map(|_| {
+                let start = Instant::now();
+                for _ in 0..calls {
+                    f();
+                }
+                start.elapsed().as_nanos() as f64 / f64::from(calls)
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let interp = best_of(&mut || program.rhs(0.0, std::hint::black_box(&x), &mut dx_i));
+    let handwritten = best_of(&mut || hand.rhs(std::hint::black_box(&x), &mut dx_h));
     println!(
         "chain n = {n}: interpreter {interp:.0} ns/rhs, hand-written {handwritten:.0} ns/rhs, ratio {:.2}",
         interp / handwritten
