@@ -94,15 +94,16 @@ mod chain {
         interp(b, Case::Chain(n));
     }
 
-    /// The 10 000-cell chain is generated only with `BGC_BENCH_CHAIN_10K=1`.
+    /// The 1000- and 10 000-cell chains are generated only with `BGC_BENCH_BIG_CHAINS=1`.
     #[divan::bench(args = CELLS, sample_count = 10)]
     fn generated(b: Bencher, n: usize) {
         let case = Case::Chain(n);
         match n {
             10 => time_simulation(b, case, generated::chain_10::Model::new),
             100 => time_simulation(b, case, generated::chain_100::Model::new),
+            #[cfg(big_chains)]
             1_000 => time_simulation(b, case, generated::chain_1000::Model::new),
-            #[cfg(chain_10k)]
+            #[cfg(big_chains)]
             10_000 => time_simulation(b, case, generated::chain_10000::Model::new),
             _ => {}
         }

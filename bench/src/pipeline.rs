@@ -71,8 +71,8 @@ pub enum Case {
 }
 
 impl Case {
-    /// The cases of the backend comparison (the 10 000-cell chain only when its
-    /// generated code was built).
+    /// The cases of the backend comparison (the 1000- and 10 000-cell chains only
+    /// when their generated code was built, `BGC_BENCH_BIG_CHAINS=1`).
     pub fn all() -> Vec<Case> {
         let mut cases = vec![
             Case::QuarterCar,
@@ -80,10 +80,9 @@ impl Case {
             Case::HydraulicChambers,
             Case::Chain(10),
             Case::Chain(100),
-            Case::Chain(1000),
         ];
-        if cfg!(chain_10k) {
-            cases.push(Case::Chain(10_000));
+        if cfg!(big_chains) {
+            cases.extend([Case::Chain(1_000), Case::Chain(10_000)]);
         }
         cases
     }

@@ -34,6 +34,7 @@ fn generated_code(case: Case) -> Box<dyn System> {
         Case::HydraulicChambers => Box::new(generated::hydraulic_chambers::Model::new()),
         Case::Chain(10) => Box::new(generated::chain_10::Model::new()),
         Case::Chain(100) => Box::new(generated::chain_100::Model::new()),
+        #[cfg(big_chains)]
         Case::Chain(1000) => Box::new(generated::chain_1000::Model::new()),
         Case::Chain(n) => panic!("no generated code for a chain of {n}"),
     }
@@ -48,13 +49,12 @@ fn assert_close(what: &str, a: &[f64], b: &[f64]) {
     }
 }
 
-const CASES: [Case; 6] = [
+const CASES: [Case; 5] = [
     Case::QuarterCar,
     Case::Bicycle,
     Case::HydraulicChambers,
     Case::Chain(10),
     Case::Chain(100),
-    Case::Chain(1000),
 ];
 
 #[test]

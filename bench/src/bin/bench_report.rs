@@ -144,8 +144,9 @@ fn generated_code(case: Case) -> Option<Box<dyn System>> {
         Case::HydraulicChambers => Box::new(generated::hydraulic_chambers::Model::new()),
         Case::Chain(10) => Box::new(generated::chain_10::Model::new()),
         Case::Chain(100) => Box::new(generated::chain_100::Model::new()),
+        #[cfg(big_chains)]
         Case::Chain(1000) => Box::new(generated::chain_1000::Model::new()),
-        #[cfg(chain_10k)]
+        #[cfg(big_chains)]
         Case::Chain(10_000) => Box::new(generated::chain_10000::Model::new()),
         Case::Chain(_) => return None,
     })
@@ -166,8 +167,10 @@ fn ratio(a: f64, b: f64) -> String {
 
 fn backend_tables() {
     let mut cases = Case::all();
-    if !cases.contains(&Case::Chain(10_000)) {
-        cases.push(Case::Chain(10_000));
+    for n in [1_000, 10_000] {
+        if !cases.contains(&Case::Chain(n)) {
+            cases.push(Case::Chain(n));
+        }
     }
     println!(
         "| model | interp [ns/rhs] | generated [ns/rhs] | hand [ns/rhs] | interp/hand | generated/hand |"
