@@ -47,7 +47,10 @@ fn bgc_sim(model: &Path, backend: &str, out: &Path) -> String {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&result.stderr).into_owned();
-    assert!(result.status.success(), "bgc sim --backend {backend}: {stderr}");
+    assert!(
+        result.status.success(),
+        "bgc sim --backend {backend}: {stderr}"
+    );
     stderr
 }
 
@@ -68,9 +71,21 @@ fn bgc_sim_compiled_writes_the_interpreters_csv() {
         std::fs::read_to_string(&out_c).unwrap(),
     );
     // stop = 3 s, interval = 1 ms: a header and 3001 rows from both.
-    assert_eq!(csv_i.lines().count(), 3002, "{}", &csv_i[..200.min(csv_i.len())]);
-    assert!(csv_i == csv_c, "the compiled backend's CSV differs from the interpreter's");
-    assert_eq!(counts(&summary_i), counts(&summary_c), "{summary_i}\n{summary_c}");
+    assert_eq!(
+        csv_i.lines().count(),
+        3002,
+        "{}",
+        &csv_i[..200.min(csv_i.len())]
+    );
+    assert!(
+        csv_i == csv_c,
+        "the compiled backend's CSV differs from the interpreter's"
+    );
+    assert_eq!(
+        counts(&summary_i),
+        counts(&summary_c),
+        "{summary_i}\n{summary_c}"
+    );
 }
 
 /// "N steps (M rejected), K RHS and J Jacobian evaluations, E events, …" as numbers
@@ -101,7 +116,10 @@ fn example_models() -> Vec<Case> {
         .filter(|p| p.extension().is_some_and(|e| e == "bg"))
         .collect();
     files.sort();
-    assert!(files.len() >= 15, "expected the 15 example models, found {files:?}");
+    assert!(
+        files.len() >= 15,
+        "expected the 15 example models, found {files:?}"
+    );
     files
         .into_iter()
         .map(|file| {
@@ -201,7 +219,13 @@ fn build_workspace(cases: &[Case], root: &Path, target: &Path) {
     );
     std::fs::write(root.join("Cargo.toml"), manifest).unwrap();
     let output = Command::new("cargo")
-        .args(["build", "--release", "--quiet", "--workspace", "--manifest-path"])
+        .args([
+            "build",
+            "--release",
+            "--quiet",
+            "--workspace",
+            "--manifest-path",
+        ])
         .arg(root.join("Cargo.toml"))
         .env("CARGO_TARGET_DIR", target)
         .output()
@@ -263,5 +287,8 @@ fn compare(csv_i: &str, csv_c: &str, what: &str) {
             );
         }
     }
-    assert!(csv_i == csv_c, "{what}: values agree to 1e-12 but not byte for byte");
+    assert!(
+        csv_i == csv_c,
+        "{what}: values agree to 1e-12 but not byte for byte"
+    );
 }
