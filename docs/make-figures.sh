@@ -16,21 +16,26 @@ trap 'rm -rf "$TMP"' EXIT
 mkdir -p "$OUT"
 
 # Fig. 4.4 / 4.8: heave and pitch of the passive and the R-S semi-active bicycle.
-"$BGC" sim models/bicycle_passive.bg -o "$TMP/bicycle_passive.csv"
-"$BGC" sim models/bicycle.bg -o "$TMP/bicycle_rs.csv"
+"$BGC" sim models/bicycle_passive.bg --interval 0.01 -o "$TMP/bicycle_passive.csv"
+"$BGC" sim models/bicycle.bg --interval 0.01 -o "$TMP/bicycle_rs.csv"
 "$BGC" plot "$TMP/bicycle_passive.csv" "$TMP/bicycle_rs.csv" \
     --label passive --label "R-S semi-active" --columns heave,pitch,body_acc \
     --title "Bicycle over two bumps: passive vs R-S semi-active (Fig. 4.4, 4.8)" \
     -o "$OUT/bicycle_passive_vs_rs.png"
 
 # Fig. 4.11 (and Fig. 4.5 with beta = 1): the R-S quarter car's outputs.
-"$BGC" sim models/quarter_car_rs.bg -o "$TMP/quarter_rs.csv"
-"$BGC" sim models/quarter_car_rs.bg --param beta=1 -o "$TMP/quarter_passive.csv"
+"$BGC" sim models/quarter_car_rs.bg --interval 0.005 -o "$TMP/quarter_rs.csv"
+"$BGC" sim models/quarter_car_rs.bg --param beta=1 --interval 0.005 -o "$TMP/quarter_passive.csv"
 "$BGC" plot "$TMP/quarter_passive.csv" "$TMP/quarter_rs.csv" \
     --label "passive (beta = 1)" --label "R-S (beta = 0.5)" \
-    --columns rel_disp,rel_vel,damper_force,a_body \
+    --columns rel_disp,rel_vel \
     --title "R-S quarter car, road sine at 15 rad/s (Fig. 4.5, 4.11)" \
-    -o "$OUT/quarter_car_rs.png"
+    -o "$OUT/quarter_car_rs_motion.png"
+"$BGC" plot "$TMP/quarter_passive.csv" "$TMP/quarter_rs.csv" \
+    --label "passive (beta = 1)" --label "R-S (beta = 0.5)" \
+    --columns damper_force,a_body \
+    --title "R-S quarter car: damping force, absolute acceleration (Fig. 4.11)" \
+    -o "$OUT/quarter_car_rs_forces.png"
 
 # Fig. 3.14 / 3.17: transmissibility from the exact linearization (bgc freq).
 for model in passive skyhook; do
@@ -63,15 +68,20 @@ sed -e '1s/x_ratio_amplitude/magnitude/' \
     -o "$OUT/transmissibility_semiactive.png"
 
 # Fig. 4.15-4.16: the solenoid-valve damper bicycle.
-"$BGC" sim models/bicycle_solenoid.bg -o "$TMP/bicycle_solenoid.csv"
+"$BGC" sim models/bicycle_solenoid.bg --interval 0.01 -o "$TMP/bicycle_solenoid.csv"
 "$BGC" plot "$TMP/bicycle_passive.csv" "$TMP/bicycle_solenoid.csv" \
     --label passive --label "solenoid valve damper" \
-    --columns heave,pitch,front_travel,front_damper_force \
+    --columns heave,pitch \
     --title "Bicycle with solenoid-valve dampers (Fig. 4.15, 4.16)" \
     -o "$OUT/bicycle_solenoid.png"
+"$BGC" plot "$TMP/bicycle_passive.csv" "$TMP/bicycle_solenoid.csv" \
+    --label passive --label "solenoid valve damper" \
+    --columns front_travel,front_damper_force \
+    --title "Bicycle with solenoid-valve dampers: front travel and damper force" \
+    -o "$OUT/bicycle_solenoid_front.png"
 "$BGC" plot "$TMP/bicycle_solenoid.csv" --label "front damper" \
-    --columns front_p_comp,front_p_ext,front_valve_area \
-    --title "Solenoid-valve damper, front: chamber pressures and valve area" \
+    --columns front_p_comp,front_p_ext \
+    --title "Solenoid-valve damper, front: chamber pressures" \
     -o "$OUT/solenoid_damper_front.png"
 
 ls -l "$OUT"
