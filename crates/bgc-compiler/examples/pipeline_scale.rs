@@ -1,0 +1,140 @@
+//! Times each stage of text → equations for a generated N-cell mass–spring–damper
+//! chain and prints a table: `cargo run --release -p bgc-compiler --example
+//! pipeline_scale -- 10000 100000` (default N = 1000, 10000, 100000).
+//!
+//! Wall time comes from `Instant`; CPU time from the thread's scheduler statistics
+//! (`/proc/thread-self/schedstat`, nanoseconds on the CPU), which is what matters on
+//! a loaded machine where wall time includes waiting for a core.
+
+use std::fmt::Write as _;
+use std::time::{Duration, Instant};
+
+use bgc_compiler::MemoryWorld;
+use bgc_parser::{FileId, Source};
+
+/// The same text as `bgc_tests::chain_model(n)` (6n+2 elements, 6n+1 bonds); copied
+/// because the tests crate depends on this one.
+fn chain_model(n: usize) -> String {
+    let mut s = String::with_capacity(200 * n + 200);
+    s.push_str(
+        "model Chain {\n    param m = 1 [kg];\n    param k = 100 [N/m];\n    param c = 0.5 [N*s/m];\n",
+    );
+    s.push_str("    Sf ground (f = 0);\n    Se push (e = 1 [N]);\n");
+    for i in 1..=n {
+        let prev = if i == 1 {
+            "ground".to_string()
+        } else {
+            format!("v{}", i - 1)
+        };
+        let _ = writeln!(
+            s,
+            "    1 v{i}; I m{i} (m = m); 0 s{i}; 1 r{i}; C k{i} (k = k); R c{i} (r = c);\n    {prev} -> s{i} -> v{i}; v{i} -> m{i}; s{i} -> r{i}; r{i} -> k{i}; r{i} -> c{i};"
+        );
+    }
+    let _ = writeln!(s, "    push -> v{n};");
+    let _ = writeln!(s, "    output x_end = k{n}.q;\n    output v_end = m{n}.f;");
+    s.push_str("    experiment { stop = 1 [s]; }\n}\n");
+    s
+}
+
+/// CPU time of this thread so far, when the kernel tells it.
+fn thread_cpu() -> Option<Duration> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let nanos = text.split_whitespace().next()?.parse().ok()?;
+    Some(Duration::from_nanos(nanos))
+}
+
+/// Wall and CPU time of one stage.
+struct Stage {
+    name: &'static str,
+    wall: Duration,
+    cpu: Option<Duration>,
+}
+
+fn timed<T>(name: &'static str, stages: &mut Vec<Stage>, run: impl FnOnce() -> T) -> T {
+    let cpu_start = thread_cpu();
+    let start = Instant::now();
+    let value = run();
+    let wall = start.elapsed();
+    let cpu = thread_cpu().zip(cpu_start).map(|(end, start)| end - start);
+    stages.push(Stage { name, wall, cpu });
+    value
+}
+
+fn run(n: usize) -> Vec<Stage> {
+    let text = chain_model(n);
+    let mut stages = Vec::new();
+    let source = Source {
+        id: FileId(0),
+        name: "chain.bg".to_string(),
+        text: text.clone(),
+    };
+    let parsed = timed("parse (alone)", &mut stages, || bgc_parser::parse(&source));
+    assert!(parsed.is_ok(), "the generated chain parses");
+    drop(parsed);
+    let mut world = MemoryWorld::new();
+    let main = world.add_file("chain.bg", &text);
+    let (graph, diags) = timed("frontend::lower (parse+flatten)", &mut stages, || {
+        bgc_compiler::frontend::lower(&mut world, main, None)
+    });
+    let graph = graph.unwrap_or_else(|| panic!("the chain lowers: {diags:?}"));
+    let (assignment, diags) = timed("causality::assign", &mut stages, || {
+        bgc_compiler::causality::assign(&graph)
+    });
+    let assignment = assignment.unwrap_or_else(|| panic!("the chain is causal: {diags:?}"));
+    let (system, diags) = timed("equations::generate", &mut stages, || {
+        bgc_compiler::equations::generate(&graph, &assignment)
+    });
+    let system = system.unwrap_or_else(|| panic!("the chain has equations: {diags:?}"));
+    println!(
+        "N = {n}: {} elements, {} bonds, {} nodes, {} vars, {} states, {} Jacobian entries",
+        graph.elements.len(),
+        graph.bonds.len(),
+        system.nodes.len(),
+        system.vars.len(),
+        system.states.len(),
+        system.jacobian.as_ref().map_or(0, Vec::len)
+    );
+    // Dropping big graphs is not free; keep it out of the last stage's time.
+    drop((system, assignment, graph));
+    stages
+}
+
+fn print_table(n: usize, stages: &[Stage]) {
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    println!("{:<34} {:>12} {:>12}", "stage", "wall ms", "cpu ms");
+    for stage in stages {
+        let cpu = stage
+            .cpu
+            .map_or_else(|| "-".to_string(), |d| format!("{:.1}", ms(d)));
+        println!("{:<34} {:>12.1} {:>12}", stage.name, ms(stage.wall), cpu);
+    }
+    // The pipeline is lower + assign + generate (lower parses on its own).
+    let pipeline = &stages[1..];
+    let wall: Duration = pipeline.iter().map(|s| s.wall).sum();
+    let cpu: Option<Duration> = pipeline.iter().map(|s| s.cpu).sum();
+    let cpu = cpu.map_or_else(|| "-".to_string(), |d| format!("{:.1}", ms(d)));
+    println!(
+        "{:<34} {:>12.1} {:>12}",
+        format!("total text→equations, N={n}"),
+        ms(wall),
+        cpu
+    );
+    println!();
+}
+
+fn main() {
+    let sizes: Vec<usize> = std::env::args()
+        .skip(1)
+        .filter_map(|arg| arg.parse().ok())
+        .collect();
+    let sizes = if sizes.is_empty() {
+        vec![1_000, 10_000, 100_000]
+    } else {
+        sizes
+    };
+    for n in sizes {
+        let stages = run(n);
+        print_table(n, &stages);
+    }
+}
