@@ -31,6 +31,10 @@ enum Role {
     To,
 }
 
+/// The two ends of a written bond, spelled out only when a message needs them (most
+/// bonds never do, and a big model has hundreds of thousands).
+type Spelling<'p> = (&'p PortRef, &'p PortRef);
+
 fn spelled(end: &PortRef) -> String {
     end.segments
         .iter()
@@ -64,13 +68,12 @@ impl<'a> Flattener<'a> {
         for (i, pair) in chain.ends.windows(2).enumerate() {
             let from = self.resolve_end(scope, &pair[0], Role::From);
             let to = self.resolve_end(scope, &pair[1], Role::To);
-            let spelling = (spelled(&pair[0]), spelled(&pair[1]));
             self.connect(
                 from,
                 to,
                 first_link + i,
                 if i == 0 { name.clone() } else { None },
-                &spelling,
+                (&pair[0], &pair[1]),
             );
         }
     }
@@ -207,7 +210,7 @@ impl<'a> Flattener<'a> {
         to: Endpoint,
         link: LinkId,
         name: Option<String>,
-        spelling: &(String, String),
+        spelling: Spelling<'_>,
     ) {
         let span = self.links[link].span;
         match (from, to) {
@@ -278,7 +281,7 @@ impl<'a> Flattener<'a> {
         direction: Direction,
         other: Endpoint,
         link: LinkId,
-        spelling: &(String, String),
+        spelling: Spelling<'_>,
     ) {
         let span = self.links[link].span;
         if let Some(first) = self.ports[port].inside_bond {
@@ -316,7 +319,7 @@ impl<'a> Flattener<'a> {
         port: PortId,
         direction: Direction,
         link: LinkId,
-        spelling: &(String, String),
+        spelling: Spelling<'_>,
     ) -> Option<(End, Vec<LinkId>)> {
         let span = self.links[link].span;
         let slot = &mut self.ports[port];
@@ -348,7 +351,11 @@ impl<'a> Flattener<'a> {
                         "power {what} the capsule at `{path}`, but this bond runs the other way"
                     ),
                 )
-                .with_hint(format!("write `{} -> {}`", spelling.1, spelling.0)),
+                .with_hint(format!(
+                    "write `{} -> {}`",
+                    spelled(spelling.1),
+                    spelled(spelling.0)
+                )),
             );
             return None;
         }

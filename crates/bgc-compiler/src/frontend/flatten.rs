@@ -10,7 +10,7 @@ use bgc_parser::{Diagnostic, Span};
 use super::codes;
 use super::imports::{ItemRef, Modules};
 use super::names::{did_you_mean, or_list};
-use super::scope::{ElementBonds, Entry, Link, PortSlot, Scope, ScopeId};
+use super::scope::{ElementBonds, Entry, Link, NameMap, PortSlot, Scope, ScopeId};
 use crate::graph::{
     BondGraph, Element, ElementKind, Expr, Instance, InstanceId, Param, ParamId, Signal, SignalId,
     SignalKind,
@@ -143,7 +143,7 @@ impl<'a> Flattener<'a> {
             module,
             component,
             instance,
-            names: HashMap::new(),
+            names: NameMap::default(),
             ports: Vec::new(),
         });
         let mut args = self.instance_args(call);

@@ -3,6 +3,7 @@
 //! it denotes in the flat graph under construction.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use bgc_parser::Span;
 use bgc_parser::ast;
@@ -49,6 +50,55 @@ impl Entry {
     }
 }
 
+/// A scope's names. Every name of every bond end and expression is looked up here,
+/// so the map uses a cheap word-at-a-time hash instead of SipHash (names come from
+/// the model text, not from an adversary the compiler must resist).
+pub type NameMap<'a> = HashMap<&'a str, (Entry, Span), BuildHasherDefault<NameHasher>>;
+
+/// An FxHash-style hasher: each 8-byte word is folded in with a rotate, xor and
+/// multiply. `finish` mixes the high bits down, since the table indexes by the low
+/// bits and names that differ only in a late byte (`v1234`, `v1235`) would otherwise
+/// share them.
+#[derive(Default)]
+pub struct NameHasher(u64);
+
+impl NameHasher {
+    fn add(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+impl Hasher for NameHasher {
+    fn finish(&self) -> u64 {
+        let mut x = self.0;
+        x ^= x >> 33;
+        x = x.wrapping_mul(0xff51_afd7_ed55_8ccd);
+        x ^ (x >> 33)
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        let mut chunks = bytes.chunks_exact(8);
+        for chunk in &mut chunks {
+            let word: [u8; 8] = chunk.try_into().expect("chunks_exact gives 8 bytes");
+            self.add(u64::from_le_bytes(word));
+        }
+        let rest = chunks.remainder();
+        if !rest.is_empty() {
+            let mut word = [0u8; 8];
+            word[..rest.len()].copy_from_slice(rest);
+            self.add(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u8(&mut self, i: u8) {
+        self.add(u64::from(i));
+    }
+
+    fn write_usize(&mut self, i: usize) {
+        self.add(i as u64);
+    }
+}
+
 /// One model or capsule instance being flattened.
 #[derive(Debug)]
 pub struct Scope<'a> {
@@ -58,7 +108,7 @@ pub struct Scope<'a> {
     pub module: usize,
     pub component: &'a ast::Component,
     pub instance: Option<InstanceId>,
-    pub names: HashMap<&'a str, (Entry, Span)>,
+    pub names: NameMap<'a>,
     /// Ports in declaration order.
     pub ports: Vec<PortId>,
 }
