@@ -19,7 +19,8 @@ use crate::ode::{self, Node, NodeId};
 /// Build the `ode::System` from the ordered blocks.
 pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
     let graph = ctx.graph;
-    let mut out = Dag::new();
+    // The final DAG is about as big as the first one.
+    let mut out = Dag::with_capacity(ctx.dag.nodes.len());
     let mut diags = Vec::new();
     let params = graph
         .params

@@ -86,7 +86,8 @@ pub struct Ctx<'g> {
     /// Unknown → the unknown that is its time derivative.
     pub derivative_of: FastMap<u32, u32>,
     pub diags: Vec<Diagnostic>,
-    constant_memo: FastMap<NodeId, bool>,
+    /// By node id: 0 not yet known, 1 varies, 2 constant (ids are dense).
+    constant_memo: Vec<u8>,
 }
 
 impl<'g> Ctx<'g> {
@@ -120,7 +121,9 @@ impl<'g> Ctx<'g> {
         Ctx {
             graph,
             assignment,
-            dag: Dag::new(),
+            // About two first-DAG nodes per unknown in bond graphs (a var and its
+            // definition).
+            dag: Dag::with_capacity(2 * unknowns.len()),
             unknowns,
             states: Vec::new(),
             state_of: vec![None; graph.elements.len()],
@@ -128,7 +131,7 @@ impl<'g> Ctx<'g> {
             relation_index: FastMap::default(),
             derivative_of: FastMap::default(),
             diags: Vec::new(),
-            constant_memo: FastMap::default(),
+            constant_memo: Vec::new(),
         }
     }
 
@@ -265,8 +268,10 @@ impl<'g> Ctx<'g> {
     /// True when the node reads only constants and params (its value never changes
     /// during a run).
     pub fn is_constant(&mut self, id: NodeId) -> bool {
-        if let Some(&known) = self.constant_memo.get(&id) {
-            return known;
+        match self.constant_memo.get(id.index()) {
+            Some(1) => return false,
+            Some(2) => return true,
+            _ => {}
         }
         let node = self.dag.node(id);
         let constant = match node {
@@ -274,7 +279,11 @@ impl<'g> Ctx<'g> {
             Node::Time | Node::State(_) | Node::Var(_) | Node::Mode(_) => false,
             _ => super::dag::children(node).all(|c| self.is_constant(c)),
         };
-        self.constant_memo.insert(id, constant);
+        if self.constant_memo.len() <= id.index() {
+            self.constant_memo
+                .resize(self.dag.nodes.len().max(id.index() + 1), 0);
+        }
+        self.constant_memo[id.index()] = if constant { 2 } else { 1 };
         constant
     }
 }

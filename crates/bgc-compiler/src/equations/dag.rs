@@ -83,8 +83,13 @@ pub struct Dag {
 }
 
 impl Dag {
-    pub fn new() -> Dag {
-        Dag::default()
+    /// An empty DAG with room for `nodes` nodes, so that building a big model does
+    /// not rehash its index over and over.
+    pub fn with_capacity(nodes: usize) -> Dag {
+        Dag {
+            nodes: Vec::with_capacity(nodes),
+            index: FastMap::with_capacity_and_hasher(nodes, Default::default()),
+        }
     }
 
     pub fn node(&self, id: NodeId) -> Node {

@@ -13,7 +13,7 @@ fn param(dag: &mut Dag, i: u32) -> NodeId {
 
 #[test]
 fn identities_simplify_and_constants_fold() {
-    let mut dag = Dag::new();
+    let mut dag = Dag::default();
     let (x, y) = (param(&mut dag, 0), param(&mut dag, 1));
     let (zero, one) = (dag.zero(), dag.one());
     assert_eq!(dag.add(x, zero), x);
@@ -66,7 +66,7 @@ fn eval(dag: &Dag, id: NodeId, values: &[f64]) -> f64 {
 
 #[test]
 fn derivatives_match_central_differences() {
-    let mut dag = Dag::new();
+    let mut dag = Dag::default();
     let (x, y) = (param(&mut dag, 0), param(&mut dag, 1));
     let mut exprs = Vec::new();
     for f in [
