@@ -69,9 +69,10 @@ fn run(n: usize) -> Vec<Stage> {
         name: "chain.bg".to_string(),
         text: text.clone(),
     };
-    let parsed = timed("parse (alone)", &mut stages, || bgc_parser::parse(&source));
-    assert!(parsed.is_ok(), "the generated chain parses");
-    drop(parsed);
+    let parsed = timed("parse (alone)", &mut stages, || {
+        bgc_parser::parse(&source).is_ok()
+    });
+    assert!(parsed, "the generated chain parses");
     let mut world = MemoryWorld::new();
     let main = world.add_file("chain.bg", &text);
     let (graph, diags) = timed("frontend::lower (parse+flatten)", &mut stages, || {
