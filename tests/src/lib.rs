@@ -13,7 +13,11 @@ pub fn chain_model(n: usize) -> String {
     s.push_str("model Chain {\n    param m = 1 [kg];\n    param k = 100 [N/m];\n    param c = 0.5 [N*s/m];\n");
     s.push_str("    Sf ground (f = 0);\n    Se push (e = 1 [N]);\n");
     for i in 1..=n {
-        let prev = if i == 1 { "ground".to_string() } else { format!("v{}", i - 1) };
+        let prev = if i == 1 {
+            "ground".to_string()
+        } else {
+            format!("v{}", i - 1)
+        };
         let _ = writeln!(
             s,
             "    1 v{i}; I m{i} (m = m); 0 s{i}; 1 r{i}; C k{i} (k = k); R c{i} (r = c);\n    {prev} -> s{i} -> v{i}; v{i} -> m{i}; s{i} -> r{i}; r{i} -> k{i}; r{i} -> c{i};"

@@ -1,9 +1,10 @@
 //! One integration binary for every data-driven test (faster to build, runs in parallel).
 
-mod tidy;
 mod closed_form;
-mod thesis;
+mod determinism;
+mod examples;
+mod faults;
 mod malformed;
 mod props;
-mod faults;
-mod determinism;
+mod thesis;
+mod tidy;

@@ -8,16 +8,16 @@
 
 pub mod causality;
 pub mod codegen;
-pub mod frontend;
 pub mod dot;
 pub mod emit;
 pub mod equations;
+pub mod frontend;
 pub mod graph;
 pub mod interp;
+mod memory_world;
 pub mod ode;
 pub mod ode_eval;
 pub mod stdlib;
-mod memory_world;
 mod world;
 
 pub use memory_world::MemoryWorld;
