@@ -1,5 +1,5 @@
-//! House rules checked as an ordinary test: `//!` headers, no `#[ignore]`/`dbg!`,
-//! documented standard-library items.
+//! House rules checked as an ordinary test: `//!` headers, no ignored tests or debug
+//! macros, documented standard-library items.
 
 use std::path::{Path, PathBuf};
 
