@@ -366,3 +366,53 @@ pub fn bond_side(graph: &BondGraph, element: ElementId, bond: BondId) -> crate::
         panic!("bond {bond:?} does not touch element {element:?}")
     }
 }
+
+impl Expr {
+    /// Calls `visit` on each direct operand, in order (leaves have none).
+    pub fn for_each_child(&self, mut visit: impl FnMut(&Expr)) {
+        match self {
+            Expr::Const(_)
+            | Expr::Time
+            | Expr::Param(_)
+            | Expr::Signal(_)
+            | Expr::Effort(_)
+            | Expr::Flow(_)
+            | Expr::State(_) => {}
+            Expr::Unary(_, a) | Expr::NoEvent(a) => visit(a),
+            Expr::Binary(_, a, b) => {
+                visit(a);
+                visit(b);
+            }
+            Expr::Call(_, args) => args.iter().for_each(visit),
+            Expr::If(c, a, b) => {
+                visit(c);
+                visit(a);
+                visit(b);
+            }
+        }
+    }
+
+    /// Like [`Expr::for_each_child`], with mutable operands.
+    pub fn for_each_child_mut(&mut self, mut visit: impl FnMut(&mut Expr)) {
+        match self {
+            Expr::Const(_)
+            | Expr::Time
+            | Expr::Param(_)
+            | Expr::Signal(_)
+            | Expr::Effort(_)
+            | Expr::Flow(_)
+            | Expr::State(_) => {}
+            Expr::Unary(_, a) | Expr::NoEvent(a) => visit(a),
+            Expr::Binary(_, a, b) => {
+                visit(a);
+                visit(b);
+            }
+            Expr::Call(_, args) => args.iter_mut().for_each(visit),
+            Expr::If(c, a, b) => {
+                visit(c);
+                visit(a);
+                visit(b);
+            }
+        }
+    }
+}

@@ -10,46 +10,14 @@ use crate::graph::{BinOp, BondGraph, Expr, ParamId, UnOp};
 fn for_each_param(expr: &Expr, visit: &mut impl FnMut(ParamId)) {
     match expr {
         Expr::Param(id) => visit(*id),
-        Expr::Const(_)
-        | Expr::Time
-        | Expr::Signal(_)
-        | Expr::Effort(_)
-        | Expr::Flow(_)
-        | Expr::State(_) => {}
-        Expr::Unary(_, a) | Expr::NoEvent(a) => for_each_param(a, visit),
-        Expr::Binary(_, a, b) => {
-            for_each_param(a, visit);
-            for_each_param(b, visit);
-        }
-        Expr::Call(_, args) => args.iter().for_each(|a| for_each_param(a, visit)),
-        Expr::If(c, a, b) => {
-            for_each_param(c, visit);
-            for_each_param(a, visit);
-            for_each_param(b, visit);
-        }
+        _ => expr.for_each_child(|child| for_each_param(child, visit)),
     }
 }
 
 fn remap(expr: &mut Expr, new_id: &[ParamId]) {
     match expr {
         Expr::Param(id) => *id = new_id[id.index()],
-        Expr::Const(_)
-        | Expr::Time
-        | Expr::Signal(_)
-        | Expr::Effort(_)
-        | Expr::Flow(_)
-        | Expr::State(_) => {}
-        Expr::Unary(_, a) | Expr::NoEvent(a) => remap(a, new_id),
-        Expr::Binary(_, a, b) => {
-            remap(a, new_id);
-            remap(b, new_id);
-        }
-        Expr::Call(_, args) => args.iter_mut().for_each(|a| remap(a, new_id)),
-        Expr::If(c, a, b) => {
-            remap(c, new_id);
-            remap(a, new_id);
-            remap(b, new_id);
-        }
+        _ => expr.for_each_child_mut(|child| remap(child, new_id)),
     }
 }
 
