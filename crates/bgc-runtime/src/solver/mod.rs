@@ -84,6 +84,15 @@ pub(crate) trait Stepper {
 
 /// The method for a (non-`Auto`) kind. `Auto` starts as Dopri5 with stiffness detection.
 pub(crate) fn new_stepper(kind: SolverKind, n: usize, fixed_step: f64) -> Box<dyn Stepper> {
+    // A model without states (only sources and resistors) has nothing to integrate,
+    // and an implicit method would factor a 0×0 matrix, which nalgebra's LU solve does
+    // not support (it panics). Any explicit step is exact there.
+    let kind = match kind {
+        SolverKind::Rosenbrock23 | SolverKind::Radau5 | SolverKind::Auto if n == 0 => {
+            SolverKind::Dopri5
+        }
+        other => other,
+    };
     match kind {
         SolverKind::Dopri5 => Box::new(dopri5::Dopri5::new(n, false)),
         SolverKind::Auto => Box::new(dopri5::Dopri5::new(n, true)),
