@@ -234,3 +234,90 @@ fn complete_runs_have_no_incomplete_marker() {
     let v: f64 = last.split(',').nth(1).unwrap().parse().unwrap();
     assert!((v - 1.0).abs() < 1e-9, "{v}");
 }
+
+#[test]
+fn newton_from_a_stationary_guess_still_finds_the_root() {
+    // f = exp(−e²) has zero slope at the starting guess e = 0; a root e = ±√(−ln f)
+    // exists while the imposed flow f = 0.5 + t ≤ 1, i.e. until t = 0.5. The iteration
+    // moves off the stationary point and finds it, so the rows run up to t = 0.5.
+    // (The stop is still named by the NaN it causes; see known_failures.rs.)
+    let text = "model NoRoot {\n    MSf drive (f = 0.5 + t);\n    1 j;\n    R damper { f = exp(-e*e) };\n    C spring (k = 1);\n    drive -> j; j -> damper; j -> spring;\n    output force = damper.e;\n    experiment { interval = 0.01; }\n}\n";
+    let stopped = sim_fault(text, solver(1.0));
+    let t = assert_stopped(&stopped, "`force`", 50);
+    assert!(
+        (0.49..=0.51).contains(&t),
+        "stopped at {t}: {}",
+        stopped.message
+    );
+    // At t = 0.2 the damper's effort is a root of exp(−e²) = 0.7: |e| = √(−ln 0.7).
+    let row = stopped.csv.lines().find(|l| l.starts_with("0.2,")).unwrap();
+    let e: f64 = row.split(',').nth(1).unwrap().parse().unwrap();
+    assert!(
+        (e.abs() - (-(0.7f64.ln())).sqrt()).abs() < 1e-8,
+        "e(0.2) = {e}"
+    );
+}
+
+/// A relation of time switching every π ns (sin(1e9·t)): no step resolves it. The
+/// runtime shortens the step until the crossings come one at a time, and 50 of them
+/// within 1e-6 of the span are chattering with no sliding motion (the guard does not
+/// depend on the state). Before, it located ~90 arbitrary crossings and exited 0.
+#[test]
+fn an_event_storm_of_time_relations_is_stopped() {
+    let stopped = sim_fault(
+        &pushed_mass("if sin(1e9*t) > 0 then 1 else -1"),
+        solver(1.0),
+    );
+    assert_stopped(&stopped, "chatters (50 events in", 1);
+    assert!(
+        stopped.message.contains("event `"),
+        "the event is not named: {}",
+        stopped.message
+    );
+}
+
+/// The same with a state relation (q̇ = 1 or 2 by the sign of sin(1e9·q)): both fields
+/// cross each surface the same way, so it chatters. Before: 19 events, exit 0.
+#[test]
+fn chattering_of_a_fast_state_relation_is_stopped() {
+    let text = "model Chatter {\n    MSf drive (f = if sin(1e9*tank.q) > 0 then 1 else 2);\n    C tank (k = 1);\n    drive -> tank;\n    output q = tank.q;\n}\n";
+    let stopped = sim_fault(text, solver(1.0));
+    assert_stopped(&stopped, "chatters (50 events in", 1);
+}
+
+#[test]
+fn twisting_relay_chatters_without_a_sliding_motion_and_stops() {
+    // ẍ = −2·sign(x) − sign(ẋ) from x = 1 (the "twisting" relay) reaches the origin in
+    // finite time through infinitely many switchings: each half turn takes (4/3)√(2A)
+    // and shrinks the amplitude A threefold, so they accumulate at
+    // T* = (4√2/3)/(1 − 1/√3) ≈ 4.4614. Neither guard can slide (each field crosses its
+    // surface the same way on both sides), so the run stops there. Before, it never
+    // finished: at round-off the events came just too slowly for the chatter window.
+    let accumulation = 4.0 * 2.0_f64.sqrt() / 3.0 / (1.0 - 1.0 / 3.0_f64.sqrt());
+    let text = "model Twisting {\n    MSe push (e = -2*(if position.q + 1 > 0 then 1 else -1) - (if mass.f > 0 then 1 else -1));\n    1 j;\n    I mass (m = 1);\n    Df position;\n    push -> j; j -> mass; j -> position;\n    output x = position.q + 1;\n    output v = mass.f;\n}\n";
+    let args = SolverArgs {
+        t_end: Some(20.0),
+        rtol: Some(1e-8),
+        atol: Some(1e-10),
+        ..SolverArgs::default()
+    };
+    let stopped = sim_fault(text, args);
+    let t = assert_stopped(&stopped, "chatters", 10);
+    assert!(
+        stopped.message.contains("event `"),
+        "the event is not named: {}",
+        stopped.message
+    );
+    assert!(
+        t < accumulation && t > accumulation - 0.05,
+        "stopped at {t}"
+    );
+    let at: f64 = stopped
+        .message
+        .split("accumulate at t = ")
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no accumulation time in {}", stopped.message));
+    assert!((at - accumulation).abs() < 1e-6, "accumulates at {at}");
+}

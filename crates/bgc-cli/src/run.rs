@@ -109,6 +109,13 @@ pub fn describe(err: &SimError, system: &ode::System, outputs: &[String]) -> Str
             "event `{}` chatters ({count} events in {window:e} s) and no sliding motion exists",
             name_of(&guards, *root, "?")
         ),
+        SimError::Accumulation {
+            root, count, at, ..
+        } => format!(
+            "event `{}` chatters: {count} events with shrinking intervals accumulate at \
+             t = {at} and no sliding motion exists",
+            name_of(&guards, *root, "?")
+        ),
         SimError::NewtonFailure { .. } => {
             "the Newton iteration of an algebraic loop failed to converge".into()
         }
@@ -119,6 +126,33 @@ pub fn describe(err: &SimError, system: &ode::System, outputs: &[String]) -> Str
         SimError::Timeout { .. } => "time limit reached".into(),
         SimError::Cancelled { .. } => "interrupted".into(),
         SimError::Model { message, .. } => message.clone(),
+    }
+}
+
+/// Name the model's own failure instead of the NaN it caused. A failed Newton block
+/// makes its loop's variables NaN on purpose and says why in `last_error` ("the
+/// algebraic loop in `v` … at t = T", from `Program::last_error` or the generated
+/// `Model::last_error`); the runtime only sees a state, derivative or output become
+/// NaN. When that note is from the very time the run stopped, it is the cause. An
+/// older note (a trial step whose Newton failed, then recovered) is not.
+pub fn blame_model(trace: &mut Trace, last_error: Option<&str>) {
+    let Some(note) = last_error else { return };
+    let Err(err) = &trace.status else { return };
+    let from_nan = matches!(
+        err,
+        SimError::NonFiniteState { .. }
+            | SimError::NonFiniteDerivative { .. }
+            | SimError::NonFiniteOutput { .. }
+    );
+    let Some((message, when)) = note.rsplit_once(" at t = ") else {
+        return;
+    };
+    let t = err.time();
+    if from_nan && when.trim().parse::<f64>() == Ok(t) {
+        trace.status = Err(SimError::Model {
+            t,
+            message: message.to_string(),
+        });
     }
 }
 
@@ -148,6 +182,48 @@ pub fn table(trace: &Trace, system: &ode::System) -> Table {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn stopped(err: SimError) -> Trace {
+        let mut trace = Trace::new(1);
+        trace.status = Err(err);
+        trace
+    }
+
+    #[test]
+    fn a_newton_failure_at_the_stop_is_named_as_such() {
+        let note = "the algebraic loop in `damper.e` has no solution at t = 0.5000001";
+        let mut trace = stopped(SimError::NonFiniteOutput {
+            output: 0,
+            value: f64::NAN,
+            t: 0.5000001,
+        });
+        blame_model(&mut trace, Some(note));
+        assert_eq!(
+            trace.status,
+            Err(SimError::Model {
+                t: 0.5000001,
+                message: "the algebraic loop in `damper.e` has no solution".into()
+            })
+        );
+    }
+
+    #[test]
+    fn an_older_newton_note_or_another_fault_is_left_alone() {
+        let note = "the algebraic loop in `w` has no solution at t = 0.25";
+        // Infinite rather than NaN, so that the comparison below can hold.
+        let overflow = SimError::NonFiniteDerivative {
+            state: 0,
+            value: f64::INFINITY,
+            t: 0.5,
+        };
+        let mut trace = stopped(overflow.clone());
+        blame_model(&mut trace, Some(note));
+        assert_eq!(trace.status, Err(overflow));
+        let timeout = SimError::Timeout { t: 0.25 };
+        let mut trace = stopped(timeout.clone());
+        blame_model(&mut trace, Some(note));
+        assert_eq!(trace.status, Err(timeout));
+    }
 
     #[test]
     fn flags_override_the_experiment() {

@@ -19,6 +19,17 @@ pub enum SimError {
         count: u64,
         window: f64,
     },
+    /// Zeno behaviour: the guard's events converge on `at` (intervals shrinking
+    /// geometrically) and no sliding motion continues the run past it.
+    #[error(
+        "guard {root} chatters at t = {t} ({count} events with shrinking intervals accumulate at t = {at}) and no sliding motion exists"
+    )]
+    Accumulation {
+        root: usize,
+        t: f64,
+        count: u64,
+        at: f64,
+    },
     #[error("Newton iteration failed to converge at t = {t}")]
     NewtonFailure { t: f64 },
     #[error("the stiff solver's iteration matrix is singular at t = {t}")]
@@ -43,6 +54,7 @@ impl SimError {
             | SimError::NonFiniteOutput { t, .. }
             | SimError::StepSizeUnderflow { t, .. }
             | SimError::Chattering { t, .. }
+            | SimError::Accumulation { t, .. }
             | SimError::NewtonFailure { t }
             | SimError::SingularMatrix { t }
             | SimError::MaxSteps { t, .. }

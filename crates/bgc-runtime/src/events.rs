@@ -24,6 +24,9 @@ pub const SCALE_FLOOR: f64 = 1e-3;
 pub(crate) struct Located {
     pub t: f64,
     pub crossings: Vec<Crossing>,
+    /// A guard crossed more than once between two samples (an earlier crossing was
+    /// found before the located one): the step is too long to resolve it.
+    pub unresolved: bool,
 }
 
 /// The sign memory of every guard between steps.
@@ -130,6 +133,7 @@ impl GuardMonitor {
         g: &mut [f64],
     ) -> Located {
         let tol = 1e-12 * b.abs().max(1.0);
+        let mut unresolved = false;
         let located: Vec<(usize, i8, f64)> = candidates
             .iter()
             .map(|&(i, s)| {
@@ -139,7 +143,9 @@ impl GuardMonitor {
                     guards(tau, g);
                     f64::from(s) * g[i] + band
                 };
-                (i, s, illinois(a, b, tol, &mut phi))
+                let (t, refined) = earliest_crossing(a, b, tol, &mut phi);
+                unresolved |= refined;
+                (i, s, t)
             })
             .collect();
         let earliest = located.iter().map(|l| l.2).fold(f64::INFINITY, f64::min);
@@ -155,6 +161,40 @@ impl GuardMonitor {
                     rising: s < 0,
                 })
                 .collect(),
+            unresolved,
+        }
+    }
+}
+
+/// The first crossing of φ in [a, b] (φ(a) ≥ 0 > φ(b)) that sampling can see, and
+/// whether an earlier one than the first located was found. After each location the
+/// stretch before it is sampled again at [`SAMPLES`] points, and a sample already past
+/// the crossing means an earlier one, searched for in its smaller bracket. A guard
+/// oscillating far faster than the step (sin(1e9·t)) would otherwise give an
+/// arbitrary one of its many crossings, and the storm would go unnoticed.
+fn earliest_crossing(a: f64, b: f64, tol: f64, phi: &mut dyn FnMut(f64) -> f64) -> (f64, bool) {
+    let (mut lo, mut hi) = (a, b);
+    let mut refined = false;
+    loop {
+        let t = illinois(lo, hi, tol, phi);
+        // Each pass shrinks the bracket at least eightfold: this ends within ~60.
+        if t - lo <= SAMPLES as f64 * tol {
+            return (t, refined);
+        }
+        let mut previous = lo;
+        let earlier = (1..SAMPLES).find_map(|j| {
+            let tau = lo + (t - lo) * (j as f64 / SAMPLES as f64);
+            let crossed = phi(tau) < 0.0;
+            let bracket = (previous, tau);
+            previous = tau;
+            crossed.then_some(bracket)
+        });
+        match earlier {
+            Some((l, h)) => {
+                (lo, hi) = (l, h);
+                refined = true;
+            }
+            None => return (t, refined),
         }
     }
 }

@@ -14,14 +14,20 @@
 //!   least 100 attempts are rejected, then Radau5 for the rest of the run.
 //! - Events: every guard is sampled at 8 points per accepted step on the dense output;
 //!   a sign change is located by Illinois regula falsi to 1e-12·max(1, |t|) and the
-//!   post-crossing end is handed to [`System::apply_event`]. Guards crossing within that
+//!   post-crossing end is handed to [`System::apply_event`]. The stretch before a
+//!   located crossing is sampled again (8 points), and an earlier sign change found
+//!   there is located instead, until none is seen: a guard oscillating faster than the
+//!   step gives its first crossing, not an arbitrary one. Guards crossing within that
 //!   width are passed together. A guard value with
 //!   `|g| ≤ ZERO_BAND · max(largest |g| seen, SCALE_FLOOR)` has no sign, so round-off
 //!   hovering fires nothing and a guard that is zero at a restart takes its next sign.
 //! - Time events land exactly (steps are clamped to them, whatever `max_step`).
-//! - Chattering: 50 events of one guard within 1e-6·(t_end − t0) switch to Filippov
-//!   sliding when both sides' fields point at the surface, and end the run with
-//!   [`SimError::Chattering`] otherwise. Sliding ends when α leaves [0, 1].
+//! - Chattering: 50 events of one guard within 1e-6·(t_end − t0), or events of one
+//!   guard accumulating at a finite time (at least 10 in a row, each interval at most
+//!   0.9 of the one before, the predicted time left under 1% of the time they took),
+//!   switch to Filippov sliding when both sides' fields point at the surface, and end
+//!   the run with [`SimError::Chattering`] or [`SimError::Accumulation`] otherwise.
+//!   Sliding ends when α leaves [0, 1].
 
 mod chatter;
 mod csv;

@@ -1,4 +1,6 @@
-//! Damped Newton iteration with a dense Gaussian-elimination solve, for algebraic loops.
+//! Damped Newton iteration with a dense Gaussian-elimination solve, for algebraic loops;
+//! a singular Jacobian (a guess on a stationary point of the law) moves the iterate off
+//! the point instead of failing.
 //!
 //! This file uses `std` only: the code generator copies it verbatim into every
 //! generated crate (`src/newton.rs`), so the interpreter and the generated code run
@@ -11,13 +13,22 @@ pub const MAX_ITERATIONS: usize = 50;
 const STEP_TOLERANCE: f64 = 1e-10;
 /// Step halvings tried while the residual does not decrease.
 const MAX_HALVINGS: usize = 10;
+/// A singular Jacobian (a guess on a stationary point of the law, such as e = 0 for
+/// f = exp(−e²) or f = e³) moves the iterate by this much relative to `1 + |x|`, in
+/// alternating directions of growing size, at most [`MAX_PERTURBATIONS`] times per
+/// solve. Big enough that the slope there gives a step the line search can damp into
+/// the root's basin (1e-6 leaves the slope so flat that the first step lands where the
+/// law is flat again), small enough to stay near the guess.
+const PERTURBATION: f64 = 1e-2;
+const MAX_PERTURBATIONS: i32 = 4;
 
 /// Why a solve failed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum NewtonFailure {
     /// No convergence within [`MAX_ITERATIONS`]; the last residual's max norm.
     NotConverged { residual: f64 },
-    /// The Jacobian was singular (or not finite) at an iterate.
+    /// The Jacobian was singular (or not finite) at an iterate, and stayed so after
+    /// [`MAX_PERTURBATIONS`] moves of the iterate.
     Singular,
     /// The residual became NaN or infinite.
     NonFinite,
@@ -28,10 +39,19 @@ impl std::fmt::Display for NewtonFailure {
         match self {
             NewtonFailure::NotConverged { residual } => write!(
                 f,
-                "did not converge in {MAX_ITERATIONS} iterations (residual {residual:e})"
+                "has no solution Newton's method can find: no convergence in \
+                 {MAX_ITERATIONS} iterations (residual {residual:e})"
             ),
-            NewtonFailure::Singular => write!(f, "its Jacobian is singular"),
-            NewtonFailure::NonFinite => write!(f, "its residual is not finite"),
+            NewtonFailure::Singular => {
+                write!(
+                    f,
+                    "has no solution Newton's method can find: singular Jacobian"
+                )
+            }
+            NewtonFailure::NonFinite => write!(
+                f,
+                "has no solution Newton's method can find: the residual is not finite"
+            ),
         }
     }
 }
@@ -99,6 +119,7 @@ impl NewtonWork {
         self.x.copy_from_slice(&self.start);
         eval(&self.x, &mut self.residual, &mut self.jacobian);
         let mut norm = max_norm(&self.residual);
+        let mut perturbations = 0;
         for _ in 0..MAX_ITERATIONS {
             if !norm.is_finite() {
                 return Err(NewtonFailure::NonFinite);
@@ -112,7 +133,18 @@ impl NewtonWork {
                 *s = -r;
             }
             if !eliminate(self.n, &mut self.jacobian, &mut self.step) {
-                return Err(NewtonFailure::Singular);
+                if perturbations == MAX_PERTURBATIONS {
+                    return Err(NewtonFailure::Singular);
+                }
+                // Zero slope: Newton has no direction here, so move off the point.
+                let size = PERTURBATION * (-2.0_f64).powi(perturbations);
+                perturbations += 1;
+                for x in &mut self.x {
+                    *x += size * (1.0 + x.abs());
+                }
+                eval(&self.x, &mut self.residual, &mut self.jacobian);
+                norm = max_norm(&self.residual);
+                continue;
             }
             let small = max_norm(&self.step) <= STEP_TOLERANCE * (1.0 + max_norm(&self.x));
             let mut lambda = 1.0;

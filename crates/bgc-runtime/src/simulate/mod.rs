@@ -12,7 +12,7 @@ mod switching;
 
 use crate::chatter::ChatterWatch;
 use crate::error::SimError;
-use crate::events::GuardMonitor;
+use crate::events::{GuardMonitor, SAMPLES};
 use crate::field::{Field, Model};
 use crate::options::{Options, SolverKind};
 use crate::output::Recorder;
@@ -56,6 +56,9 @@ struct Run<'o, 's, S: System + ?Sized> {
     time_events: Vec<(f64, Vec<usize>)>,
     next_time_event: usize,
     slide_started: f64,
+    /// Longest step allowed since a guard was seen crossing several times between two
+    /// samples; it doubles with every step that locates no event.
+    resolution_cap: f64,
     t: f64,
     x: Vec<f64>,
     f: Vec<f64>,
@@ -96,6 +99,7 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             time_events: Vec::new(),
             next_time_event: 0,
             slide_started: opts.t0,
+            resolution_cap: f64::INFINITY,
             t: opts.t0,
             x: vec![0.0; n],
             f: vec![0.0; n],
@@ -148,7 +152,11 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
                 .time_events
                 .get(self.next_time_event)
                 .map_or(t_end, |e| e.0);
-            let mut h = self.h.min(self.tol.max_step);
+            // The guards' resolution limits, never below the restart floor: a relay
+            // chattering at round-off must not shrink the step to underflow.
+            let resolution = (self.resolution_cap.min(self.chatter.step_limit(self.t)))
+                .max(RESTART_STEP_FLOOR * self.t.abs().max(1.0));
+            let mut h = self.h.min(self.tol.max_step).min(resolution);
             // Stretch a step by up to 1% to land on the target rather than leave a
             // sliver, but never beyond max_step: then split the rest in two.
             let near = self.t + 1.01 * h >= target;
@@ -347,6 +355,19 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             None
         };
         if let Some(event) = located {
+            let h = t_new - t;
+            let retry = h / SAMPLES as f64;
+            if event.unresolved && retry >= RESTART_STEP_FLOOR * t.abs().max(1.0) {
+                // A guard crossed several times between two samples: the step cannot
+                // resolve it. Retry with the sample spacing as the step, so the first
+                // crossing is the one found (a storm then shows as chattering).
+                self.steps -= 1;
+                self.rejected += 1;
+                self.stepper.reset();
+                self.h = retry;
+                self.resolution_cap = retry;
+                return Ok(());
+            }
             let mut x_event = vec![0.0; self.x.len()];
             self.stepper.dense().eval(event.t, &mut x_event);
             self.recorder.step(
@@ -365,6 +386,7 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             t_new,
             self.stepper.x_new(),
         )?;
+        self.resolution_cap *= 2.0;
         self.t = t_new;
         self.x.copy_from_slice(self.stepper.x_new());
         self.f.copy_from_slice(self.stepper.f_new());

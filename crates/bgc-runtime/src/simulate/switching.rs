@@ -2,6 +2,7 @@
 //! events, watch for chattering, enter and leave Filippov sliding, and restart.
 
 use super::Run;
+use crate::chatter::Chatter;
 use crate::error::SimError;
 use crate::field::VIRTUAL_GUARDS;
 use crate::sliding::{self, Slide};
@@ -41,8 +42,8 @@ impl<S: System + ?Sized> Run<'_, '_, S> {
                 self.record_event(trace, t, c.root, c.rising);
             }
             for c in &model_crossings {
-                if let Some((count, window)) = self.chatter.record(c.root, t) {
-                    self.enter_sliding(t, &x, *c, count, window)?;
+                if let Some(why) = self.chatter.record(c.root, t) {
+                    self.enter_sliding(t, &x, *c, why)?;
                     break;
                 }
             }
@@ -98,8 +99,7 @@ impl<S: System + ?Sized> Run<'_, '_, S> {
         t: f64,
         x: &[f64],
         c: Crossing,
-        count: u64,
-        window: f64,
+        why: Chatter,
     ) -> Result<(), SimError> {
         // After the switch the model is in the mode of the side the guard went to.
         let mode_now = self.model.sys.mode(c.root);
@@ -114,11 +114,17 @@ impl<S: System + ?Sized> Run<'_, '_, S> {
             sliding::side_rates(self.model.sys, slide, t, x, &mut f_pos, &mut f_neg, &mut g);
         self.model.rhs_evals += 2;
         if !(rate_pos < 0.0 && rate_neg > 0.0) {
-            return Err(SimError::Chattering {
-                root: c.root,
-                t,
-                count,
-                window,
+            let root = c.root;
+            return Err(match why {
+                Chatter::Dense { count, window } => SimError::Chattering {
+                    root,
+                    t,
+                    count,
+                    window,
+                },
+                Chatter::Accumulating { count, at } => {
+                    SimError::Accumulation { root, t, count, at }
+                }
             });
         }
         self.chatter.clear(c.root);
