@@ -11,14 +11,7 @@ use bgc_runtime::{Options, SimError, SolverKind, simulate};
 use common::{Switched, flip_modes};
 
 /// ẋ = 1 (mode on) or 2, the guard sin(ω·t) (or sin(ω·x) with `on_state`).
-fn fast_guard(
-    omega: f64,
-    on_state: bool,
-) -> Switched<
-    impl FnMut(f64, &[f64], &[bool], &mut [f64]),
-    impl FnMut(f64, &[f64], &[bool], &mut [f64]),
-    impl FnMut(f64, &mut [f64], &mut [bool], &[bgc_runtime::Crossing]),
-> {
+fn fast_guard(omega: f64, on_state: bool) -> impl bgc_runtime::System {
     Switched {
         x0: vec![0.0],
         modes: vec![false],
