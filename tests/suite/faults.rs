@@ -168,9 +168,9 @@ fn an_algebraic_loop_without_solution_stops_naming_its_variable() {
     let text = "model NoRoot {\n    MSf drive (f = 0.5 + t);\n    1 j;\n    R damper { f = exp(-(e - 1)*(e - 1)) };\n    C spring (k = 1);\n    drive -> j; j -> damper; j -> spring;\n    output force = damper.e;\n    experiment { interval = 0.01; }\n}\n";
     let stopped = sim_fault(text, solver(1.0));
     // At t = 0.5 the root e = 1 is double (zero slope) and beyond it there is none:
-    // the stop names the loop's variable (today as "output `force` became NaN"
-    // rather than as a Newton failure; see known_failures.rs).
-    let t = assert_stopped(&stopped, "`force`", 40);
+    // the stop names the loop's variable as a Newton failure, not the NaN it leaves.
+    let t = assert_stopped(&stopped, "the algebraic loop in `damper.e`", 40);
+    assert!(stopped.message.contains("Newton"), "{}", stopped.message);
     assert!(
         (0.49..=0.51).contains(&t),
         "stopped at {t}: {}",
@@ -240,10 +240,11 @@ fn newton_from_a_stationary_guess_still_finds_the_root() {
     // f = exp(−e²) has zero slope at the starting guess e = 0; a root e = ±√(−ln f)
     // exists while the imposed flow f = 0.5 + t ≤ 1, i.e. until t = 0.5. The iteration
     // moves off the stationary point and finds it, so the rows run up to t = 0.5.
-    // (The stop is still named by the NaN it causes; see known_failures.rs.)
+    // Past t = 0.5 there is no root: the stop names the loop and its variable.
     let text = "model NoRoot {\n    MSf drive (f = 0.5 + t);\n    1 j;\n    R damper { f = exp(-e*e) };\n    C spring (k = 1);\n    drive -> j; j -> damper; j -> spring;\n    output force = damper.e;\n    experiment { interval = 0.01; }\n}\n";
     let stopped = sim_fault(text, solver(1.0));
-    let t = assert_stopped(&stopped, "`force`", 50);
+    let t = assert_stopped(&stopped, "the algebraic loop in `damper.e`", 50);
+    assert!(stopped.message.contains("Newton"), "{}", stopped.message);
     assert!(
         (0.49..=0.51).contains(&t),
         "stopped at {t}: {}",

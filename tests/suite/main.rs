@@ -4,6 +4,7 @@ mod closed_form;
 mod determinism;
 mod examples;
 mod faults;
+mod fuzz_regressions;
 mod interrupt;
 mod malformed;
 mod props;

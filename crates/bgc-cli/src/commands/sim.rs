@@ -26,7 +26,8 @@ pub fn run(args: &SimArgs) -> Result<(), CliError> {
         let mut program =
             Program::new(&system, &args.params).map_err(|e| CliError::usage(e.to_string()))?;
         options.cancel = Some(cancel_flag());
-        let trace = simulate(&mut program, &options);
+        let mut trace = simulate(&mut program, &options);
+        run::blame_model(&mut trace, program.last_error());
         (run::table(&trace, &system), summary(&trace.stats, &options))
     };
     write_results(args, &table)?;
