@@ -14,6 +14,7 @@ use pest::iterators::Pair;
 use crate::codes;
 use crate::diag::Diagnostic;
 use crate::span::{FileId, Span};
+use crate::split::PieceKind;
 
 pub(crate) use fast::Rule;
 
@@ -104,14 +105,40 @@ pub(crate) fn fast_grammar(detailed: &str) -> String {
         }
         out.push('\n');
     }
+    out.push_str(PIECE_RULES);
     out
 }
+
+/// Entry rules of the fast grammar alone: a large file is parsed piece by piece
+/// (`split.rs` cuts it, `chunked.rs` puts it together), each piece with one of these.
+/// A failed piece is never reported; the whole file is parsed again instead.
+#[cfg(test)]
+const PIECE_RULES: &str = "
+// ---------------------------------------------------------------- pieces (fast grammar only)
+
+piece_items = { SOI ~ item* ~ EOI }
+piece_head  = { SOI ~ (kw_model | kw_capsule) ~ ident ~ lbrace ~ EOI }
+piece_stmts = { SOI ~ stmt* ~ EOI }
+piece_tail  = { SOI ~ rbrace ~ EOI }
+";
 
 /// Whether the fast and the named grammar both accept `text` or both reject it.
 #[cfg(test)]
 pub(crate) fn grammars_agree(text: &str) -> bool {
     let fast = fast::FastParser::parse(Rule::file, text).is_ok();
     fast == detailed::DetailedParser::parse(Named::file, text).is_ok()
+}
+
+/// Parses one piece of a file (see `split.rs`) into the pair of its entry rule, or
+/// `None` if it does not parse.
+pub(crate) fn parse_piece(kind: PieceKind, text: &str) -> Option<Pair<'_, Rule>> {
+    let rule = match kind {
+        PieceKind::Items => Rule::piece_items,
+        PieceKind::Head => Rule::piece_head,
+        PieceKind::Stmts => Rule::piece_stmts,
+        PieceKind::Tail => Rule::piece_tail,
+    };
+    fast::FastParser::parse(rule, text).ok()?.next()
 }
 
 /// Parses a whole file into its `file` pair.

@@ -3,8 +3,9 @@
 //! [`parse`] runs three steps: a lexical pre-scan (`scan.rs`: comments, unterminated
 //! comments and strings, nesting depth), the pest grammar (`grammar.pest`, stopping at
 //! the first syntax error), and the lowering of pest's tree to the [`ast`]
-//! (`lower.rs`). pest's `Rule` and `Pairs` never leave this crate; only `grammar.rs`
-//! and `lower.rs` see them. Diagnostic codes are listed in [`codes`].
+//! (`lower.rs`). A large file is parsed piece by piece instead, cut at statement
+//! boundaries (`split.rs`, `chunked.rs`), with the same result. pest's `Rule` and
+//! `Pairs` never leave this crate; only `grammar.rs` and `lower.rs` see them. Diagnostic codes are listed in [`codes`].
 
 // `parse` returns a `Diagnostic` by value, as the shared API fixes; the lowering keeps
 // that type internally rather than boxing and unboxing at the boundary.
@@ -15,11 +16,13 @@ pub mod codes;
 pub mod diag;
 pub mod span;
 
+mod chunked;
 mod docs;
 mod grammar;
 mod lower;
 mod printer;
 mod scan;
+mod split;
 
 #[cfg(test)]
 mod tests;
@@ -41,11 +44,22 @@ pub fn parse(source: &Source) -> Result<ast::File, Diagnostic> {
             format!("`{}` is too large to parse (over 4 GiB)", source.name),
         ));
     }
+    parse_with(source, chunked::PLAN)
+}
+
+/// [`parse`], cutting large files into pieces as `plan` says (see `chunked.rs`).
+fn parse_with(source: &Source, plan: chunked::Plan) -> Result<ast::File, Diagnostic> {
+    let text = source.text.as_str();
     let comments = scan::scan(text, source.id)?;
+    let docs = docs::Docs::new(text, comments);
+    if let Some(file) = chunked::parse(text, source.id, &docs, plan) {
+        return Ok(file);
+    }
     let tree = grammar::parse_file(text, source.id)?;
     let ctx = lower::Ctx {
         file: source.id,
-        docs: docs::Docs::new(text, comments),
+        docs: &docs,
+        offset: 0,
     };
     lower::lower_file(tree, &ctx)
 }

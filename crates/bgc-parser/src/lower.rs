@@ -11,23 +11,30 @@ mod stmt;
 
 use pest::iterators::Pair;
 
-use crate::ast::{Component, File, FnDef, Ident, Item, Use};
+use crate::ast::{Component, File, FnDef, Ident, Item, Stmt, Use};
 use crate::diag::Diagnostic;
 use crate::docs::Docs;
-use crate::grammar::Rule;
+use crate::grammar::{self, Rule};
 use crate::span::{FileId, Span};
+use crate::split::PieceKind;
 
 /// What every lowering function needs: where the text came from, and its doc comments.
 #[derive(Debug)]
 pub(crate) struct Ctx<'a> {
     pub file: FileId,
-    pub docs: Docs<'a>,
+    pub docs: &'a Docs<'a>,
+    /// Where the parsed text starts in the file: a piece's pairs count from its start.
+    pub offset: usize,
 }
 
 impl Ctx<'_> {
     fn span(&self, pair: &Pair<'_, Rule>) -> Span {
         let span = pair.as_span();
-        Span::new(self.file, span.start(), span.end())
+        Span::new(
+            self.file,
+            self.offset + span.start(),
+            self.offset + span.end(),
+        )
     }
 
     fn ident(&self, pair: &Pair<'_, Rule>) -> Ident {
@@ -39,7 +46,7 @@ impl Ctx<'_> {
 
     /// The `///` comment just before `pair`, if any.
     fn doc(&self, pair: &Pair<'_, Rule>) -> Option<String> {
-        self.docs.before(pair.as_span().start())
+        self.docs.before(self.offset + pair.as_span().start())
     }
 }
 
@@ -48,13 +55,7 @@ pub(crate) fn lower_file(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Result<File, Di
     let span = ctx.span(&pair);
     let mut items = Vec::new();
     for item in pair.into_inner() {
-        match item.as_rule() {
-            Rule::use_item => items.push(Item::Use(lower_use(item, ctx))),
-            Rule::fn_item => items.push(Item::Fn(lower_fn(item, ctx)?)),
-            Rule::component => items.push(Item::Component(lower_component(item, ctx)?)),
-            Rule::EOI => {}
-            rule => unreachable!("grammar yields {rule:?} as an item"),
-        }
+        items.extend(lower_item(item, ctx)?);
     }
     Ok(File { items, span })
 }
@@ -81,6 +82,73 @@ fn is_token(rule: Rule) -> bool {
             | Rule::kw_then
             | Rule::kw_else
     )
+}
+
+/// A piece of a file (see `split.rs`), lowered on its own.
+#[derive(Debug)]
+pub(crate) enum PieceAst {
+    Items(Vec<Item>),
+    /// A component's head: all of it but its body and its end.
+    Head(Component),
+    Stmts(Vec<Stmt>),
+    /// A component's `}`: where the component ends.
+    Tail(usize),
+}
+
+/// Parses and lowers one piece of `text`, at `ctx.offset`. `None` if it does not
+/// parse or lower; the caller then parses the whole file for the exact diagnostic.
+pub(crate) fn lower_piece(kind: PieceKind, text: &str, ctx: &Ctx<'_>) -> Option<PieceAst> {
+    let pair = grammar::parse_piece(kind, text)?;
+    let inner = pair.into_inner();
+    Some(match kind {
+        PieceKind::Items => {
+            let mut items = Vec::new();
+            for item in inner {
+                match lower_item(item, ctx) {
+                    Ok(Some(item)) => items.push(item),
+                    Ok(None) => {}
+                    Err(_) => return None,
+                }
+            }
+            PieceAst::Items(items)
+        }
+        PieceKind::Head => {
+            let mut parts = inner.filter(|p| p.as_rule() != Rule::EOI);
+            let keyword = parts
+                .next()
+                .expect("grammar: a head starts with its keyword");
+            let start = ctx.span(&keyword).start as usize;
+            let doc = ctx.doc(&keyword);
+            let name = ctx.ident(&parts.next().expect("grammar: a component has a name"));
+            PieceAst::Head(Component {
+                doc,
+                is_capsule: keyword.as_rule() == Rule::kw_capsule,
+                name,
+                body: Vec::new(),
+                span: Span::new(ctx.file, start, start),
+            })
+        }
+        PieceKind::Stmts => {
+            let stmts = inner
+                .filter(|p| p.as_rule() != Rule::EOI)
+                .map(|p| stmt::lower_stmt(p, ctx))
+                .collect::<Result<_, _>>()
+                .ok()?;
+            PieceAst::Stmts(stmts)
+        }
+        PieceKind::Tail => PieceAst::Tail(ctx.offset + 1),
+    })
+}
+
+/// Lowers one pair of the `item` rule (`None` for the end of input).
+fn lower_item(item: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Result<Option<Item>, Diagnostic> {
+    Ok(Some(match item.as_rule() {
+        Rule::use_item => Item::Use(lower_use(item, ctx)),
+        Rule::fn_item => Item::Fn(lower_fn(item, ctx)?),
+        Rule::component => Item::Component(lower_component(item, ctx)?),
+        Rule::EOI => return Ok(None),
+        rule => unreachable!("grammar yields {rule:?} as an item"),
+    }))
 }
 
 fn lower_use(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Use {

@@ -3,6 +3,7 @@
 mod diagnostics;
 mod expressions;
 mod grammars;
+mod pieces;
 mod statements;
 
 use expect_test::Expect;

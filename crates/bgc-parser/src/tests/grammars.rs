@@ -4,7 +4,7 @@
 
 use crate::grammar::grammars_agree;
 
-const INSERTS: &[&str] = &[
+pub(super) const INSERTS: &[&str] = &[
     "(",
     ")",
     "[",
@@ -76,7 +76,7 @@ const CONSTRUCTS: &str = "\u{FEFF}model M {\r\n\tport p, q;\n  param a = 1 [kg*m
     R p1 (r = q1); C r1 {}; TF s1; GY t1; Sf u1; MSe v1; W w; x: y -> z.1 -> A;\n\
     B -> C.p // done\n    -> D_e;\n}\nfn F(x, y,) = x * y;\nuse a::b::{G, H};\nuse c::I;\n";
 
-fn corpus() -> Vec<String> {
+pub(super) fn corpus() -> Vec<String> {
     let mut texts = vec![CONSTRUCTS.to_string()];
     for dir in ["tests/data/ok", "tests/data/err"] {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
@@ -96,7 +96,7 @@ fn corpus() -> Vec<String> {
 }
 
 /// A char boundary of `text` chosen by `rng`.
-fn boundary(text: &str, rng: &mut fastrand::Rng) -> usize {
+pub(super) fn boundary(text: &str, rng: &mut fastrand::Rng) -> usize {
     let mut at = rng.usize(..=text.len());
     while !text.is_char_boundary(at) {
         at -= 1;
