@@ -1,7 +1,8 @@
-//! Executing lowered code on the register buffer: one `match` per instruction, no
-//! allocation, no lookups.
+//! Executing lowered code on the register buffer: one `match` per instruction or range,
+//! no allocation, no lookups.
 
 use super::newton::{NewtonFailure, NewtonWork};
+use super::plan::{Kind, Op, Plan, Range};
 use super::program::{Block, Instr, call1, call2};
 
 /// The first Newton step that failed during a run of code (its index among Newton
@@ -12,37 +13,42 @@ fn truth(b: bool) -> f64 {
     if b { 1.0 } else { 0.0 }
 }
 
-/// Run `code`, solving Newton blocks in place. A failed block leaves NaN in its
+/// Run `plan`, solving Newton blocks in place. A failed block leaves NaN in its
 /// variables (so the runtime's non-finite check stops the run) and is recorded in
 /// `failure` if nothing failed before.
 pub(super) fn run(
-    code: &[Instr],
+    plan: &Plan,
     r: &mut [f64],
     blocks: &[Block],
     work: &mut [NewtonWork],
     failure: &mut Failure,
 ) {
-    for ins in code {
-        if let Instr::Newton { block } = *ins {
-            let b = &blocks[block as usize];
-            let result = work[b.step as usize].solve(|v, res, jac| {
-                for (&reg, &x) in b.vars.iter().zip(v) {
-                    r[reg as usize] = x;
-                }
-                run_straight(&b.inner, r);
-                for (out, &reg) in res.iter_mut().zip(&b.residuals) {
-                    *out = r[reg as usize];
-                }
-                for (out, &reg) in jac.iter_mut().zip(&b.jacobian) {
-                    *out = r[reg as usize];
-                }
-            });
-            if let Err(e) = result {
-                failure.get_or_insert((b.step, e));
-            }
-        } else {
-            exec(*ins, r);
+    for op in &plan.ops {
+        match *op {
+            Op::One(Instr::Newton { block }) => newton(&blocks[block as usize], r, work, failure),
+            Op::One(ins) => exec(ins, r),
+            Op::Range(i) => range(&plan.ranges[i as usize], r),
         }
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn newton(b: &Block, r: &mut [f64], work: &mut [NewtonWork], failure: &mut Failure) {
+    let result = work[b.step as usize].solve(|v, res, jac| {
+        for (&reg, &x) in b.vars.iter().zip(v) {
+            r[reg as usize] = x;
+        }
+        run_straight(&b.inner, r);
+        for (out, &reg) in res.iter_mut().zip(&b.residuals) {
+            *out = r[reg as usize];
+        }
+        for (out, &reg) in jac.iter_mut().zip(&b.jacobian) {
+            *out = r[reg as usize];
+        }
+    });
+    if let Err(e) = result {
+        failure.get_or_insert((b.step, e));
     }
 }
 
@@ -50,6 +56,124 @@ pub(super) fn run(
 pub(super) fn run_straight(code: &[Instr], r: &mut [f64]) {
     for ins in code {
         exec(*ins, r);
+    }
+}
+
+/// Walks the registers of one lane.
+#[derive(Clone, Copy)]
+struct Cursor {
+    at: usize,
+    step: usize,
+}
+
+impl Cursor {
+    fn new(lane: super::plan::Lane) -> Cursor {
+        Cursor {
+            at: lane.start as usize,
+            step: lane.step as isize as usize,
+        }
+    }
+
+    #[inline(always)]
+    fn next(&mut self) -> usize {
+        let at = self.at;
+        self.at = at.wrapping_add(self.step);
+        at
+    }
+}
+
+#[inline(always)]
+fn lanes1(g: &Range, r: &mut [f64], f: impl Fn(f64) -> f64) {
+    let (mut d, mut a) = (Cursor::new(g.d), Cursor::new(g.s[0]));
+    for _ in 0..g.n {
+        let x = r[a.next()];
+        r[d.next()] = f(x);
+    }
+}
+
+#[inline(always)]
+fn lanes2(g: &Range, r: &mut [f64], f: impl Fn(f64, f64) -> f64) {
+    let (mut d, mut a, mut b) = (Cursor::new(g.d), Cursor::new(g.s[0]), Cursor::new(g.s[1]));
+    for _ in 0..g.n {
+        let (x, y) = (r[a.next()], r[b.next()]);
+        r[d.next()] = f(x, y);
+    }
+}
+
+#[inline(always)]
+fn lanes3(g: &Range, r: &mut [f64], f: impl Fn(f64, f64, f64) -> f64) {
+    let mut d = Cursor::new(g.d);
+    let (mut a, mut b, mut c) = (
+        Cursor::new(g.s[0]),
+        Cursor::new(g.s[1]),
+        Cursor::new(g.s[2]),
+    );
+    for _ in 0..g.n {
+        let (x, y, z) = (r[a.next()], r[b.next()], r[c.next()]);
+        r[d.next()] = f(x, y, z);
+    }
+}
+
+/// A range: the common kinds as tight loops, the rest one instruction at a time.
+fn range(g: &Range, r: &mut [f64]) {
+    if g.dense {
+        return dense(g, r);
+    }
+    match g.kind {
+        Kind::Copy => lanes1(g, r, |a| a),
+        Kind::Neg => lanes1(g, r, |a| -a),
+        Kind::Square => lanes1(g, r, |a| a * a),
+        Kind::Add => lanes2(g, r, |a, b| a + b),
+        Kind::Sub => lanes2(g, r, |a, b| a - b),
+        Kind::Mul => lanes2(g, r, |a, b| a * b),
+        Kind::Div => lanes2(g, r, |a, b| a / b),
+        Kind::MulAdd => lanes3(g, r, |a, b, c| a * b + c),
+        Kind::MulSub => lanes3(g, r, |a, b, c| a * b - c),
+        Kind::NegMulAdd => lanes3(g, r, |a, b, c| c - a * b),
+        _ => (0..g.n).for_each(|j| exec(g.at(j), r)),
+    }
+}
+
+/// A range over slices: the destination block lies above every source block, so the
+/// buffer splits there and the loops run without index arithmetic (and vectorise).
+fn dense(g: &Range, r: &mut [f64]) {
+    let n = g.n as usize;
+    let (lo, hi) = r.split_at_mut(g.d.start as usize);
+    let out = &mut hi[..n];
+    let src = |k: usize| &lo[g.s[k].start as usize..][..n];
+    match g.kind {
+        Kind::Copy => out.copy_from_slice(src(0)),
+        Kind::Neg => map1(out, src(0), |a| -a),
+        Kind::Square => map1(out, src(0), |a| a * a),
+        Kind::Add => map2(out, src(0), src(1), |a, b| a + b),
+        Kind::Sub => map2(out, src(0), src(1), |a, b| a - b),
+        Kind::Mul => map2(out, src(0), src(1), |a, b| a * b),
+        Kind::Div => map2(out, src(0), src(1), |a, b| a / b),
+        Kind::MulAdd => map3(out, src(0), src(1), src(2), |a, b, c| a * b + c),
+        Kind::MulSub => map3(out, src(0), src(1), src(2), |a, b, c| a * b - c),
+        Kind::NegMulAdd => map3(out, src(0), src(1), src(2), |a, b, c| c - a * b),
+        _ => panic!("no slice loop for {:?}", g.kind),
+    }
+}
+
+#[inline(always)]
+fn map1(out: &mut [f64], a: &[f64], f: impl Fn(f64) -> f64) {
+    for (o, &a) in out.iter_mut().zip(a) {
+        *o = f(a);
+    }
+}
+
+#[inline(always)]
+fn map2(out: &mut [f64], a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) {
+    for ((o, &a), &b) in out.iter_mut().zip(a).zip(b) {
+        *o = f(a, b);
+    }
+}
+
+#[inline(always)]
+fn map3(out: &mut [f64], a: &[f64], b: &[f64], c: &[f64], f: impl Fn(f64, f64, f64) -> f64) {
+    for (((o, &a), &b), &c) in out.iter_mut().zip(a).zip(b).zip(c) {
+        *o = f(a, b, c);
     }
 }
 

@@ -9,6 +9,7 @@
 mod exec;
 pub mod lower;
 pub mod newton;
+mod plan;
 pub mod program;
 
 use std::collections::HashMap;
@@ -18,6 +19,7 @@ use bgc_runtime::{Crossing, System};
 use crate::ode::{self, CmpOp};
 use exec::Failure;
 use newton::NewtonWork;
+use plan::Plan;
 use program::{Lowered, RegKind};
 
 /// A `--param` override the system cannot take.
@@ -49,6 +51,9 @@ fn list(names: &[String]) -> String {
 /// An interpreted system, ready to simulate.
 pub struct Program {
     code: Lowered,
+    plans: Plans,
+    /// The first state register when they are side by side (as lowering makes them).
+    state_base: Option<usize>,
     regs: Vec<f64>,
     work: Vec<NewtonWork>,
     ops: Vec<CmpOp>,
@@ -84,7 +89,7 @@ impl Program {
             match value {
                 Some(v) => regs[param.reg as usize] = *v,
                 None => exec::run(
-                    &param.code,
+                    &Plan::scalar(&param.code),
                     &mut regs,
                     &code.blocks,
                     &mut work,
@@ -93,7 +98,7 @@ impl Program {
             }
         }
         exec::run(
-            &code.setup,
+            &Plan::scalar(&code.setup),
             &mut regs,
             &code.blocks,
             &mut work,
@@ -121,7 +126,41 @@ impl Program {
                 ode::Step::Assign { .. } => None,
             })
             .collect();
+        // Each program's results get registers of their own past the lowered ones.
+        let persistent: Vec<bool> = (code.regs.iter())
+            .map(|k| {
+                matches!(
+                    k,
+                    RegKind::Const(_) | RegKind::Param(_) | RegKind::Derived(_)
+                )
+            })
+            .collect();
+        let mut next = code.regs.len();
+        let [rhs, roots, outputs, jacobian] = [
+            (&code.rhs, &code.derivatives),
+            (&code.roots, &code.guards),
+            (&code.outputs, &code.output_values),
+            (&code.jacobian, &code.jacobian_values),
+        ]
+        .map(|(program, results)| plan::plan(program, results, &persistent, &mut next));
+        let plans = Plans {
+            rhs,
+            roots,
+            outputs,
+            jacobian,
+        };
+        regs.resize(next, 0.0);
+        // Values fixed for the run, repeated where ranges read them side by side.
+        for plan in [&plans.rhs, &plans.roots, &plans.outputs, &plans.jacobian] {
+            for &(block, n, reg) in &plan.fills {
+                let v = regs[reg as usize];
+                regs[block..block + n].fill(v);
+            }
+        }
+        let state_base = contiguous(&code.states);
         Ok(Program {
+            plans,
+            state_base,
             regs,
             work,
             ops: sys.relations.iter().map(|r| r.op).collect(),
@@ -165,17 +204,31 @@ impl Program {
 
     fn load(&mut self, t: f64, x: &[f64]) {
         self.regs[self.code.time as usize] = t;
-        for (&reg, &v) in self.code.states.iter().zip(x) {
-            self.regs[reg as usize] = v;
+        match self.state_base {
+            Some(base) => {
+                let n = x.len().min(self.code.states.len());
+                self.regs[base..base + n].copy_from_slice(&x[..n]);
+            }
+            None => {
+                for (&reg, &v) in self.code.states.iter().zip(x) {
+                    self.regs[reg as usize] = v;
+                }
+            }
         }
     }
 
-    /// Run one of the runtime programs, chosen by `pick`, at (t, x).
-    fn run(&mut self, t: f64, x: &[f64], pick: fn(&Lowered) -> &[program::Instr]) {
+    /// Run one of the runtime programs at (t, x).
+    fn run(&mut self, t: f64, x: &[f64], which: Which) {
         self.load(t, x);
         let mut failure: Failure = None;
+        let plan = match which {
+            Which::Rhs => &self.plans.rhs,
+            Which::Roots => &self.plans.roots,
+            Which::Outputs => &self.plans.outputs,
+            Which::Jacobian => &self.plans.jacobian,
+        };
         exec::run(
-            pick(&self.code),
+            plan,
             &mut self.regs,
             &self.code.blocks,
             &mut self.work,
@@ -194,6 +247,49 @@ impl Program {
             *o = self.regs[r as usize];
         }
     }
+
+    /// Copy a program's results out of its result registers.
+    fn results(&self, which: Which, out: &mut [f64]) {
+        let plan = self.plan(which);
+        let n = out.len().min(plan.n_out);
+        out[..n].copy_from_slice(&self.regs[plan.out..plan.out + n]);
+    }
+
+    fn plan(&self, which: Which) -> &Plan {
+        match which {
+            Which::Rhs => &self.plans.rhs,
+            Which::Roots => &self.plans.roots,
+            Which::Outputs => &self.plans.outputs,
+            Which::Jacobian => &self.plans.jacobian,
+        }
+    }
+}
+
+/// The first of `regs` when they are consecutive.
+fn contiguous(regs: &[program::Reg]) -> Option<usize> {
+    let first = *regs.first()? as usize;
+    let consecutive = regs
+        .iter()
+        .enumerate()
+        .all(|(i, &r)| r as usize == first + i);
+    consecutive.then_some(first)
+}
+
+/// The runtime programs, scheduled for the interpreter.
+struct Plans {
+    rhs: Plan,
+    roots: Plan,
+    outputs: Plan,
+    jacobian: Plan,
+}
+
+/// Which runtime program to run.
+#[derive(Clone, Copy)]
+enum Which {
+    Rhs,
+    Roots,
+    Outputs,
+    Jacobian,
 }
 
 /// Per param, its overriding value; errors name the params that can be set.
@@ -255,16 +351,16 @@ impl System for Program {
     }
 
     fn init_modes(&mut self, t: f64, x: &[f64]) {
-        self.run(t, x, |c| &c.roots);
+        self.run(t, x, Which::Roots);
         for (i, op) in self.ops.iter().enumerate() {
-            let g = self.regs[self.code.guards[i] as usize];
+            let g = self.regs[self.plans.roots.out + i];
             self.regs[self.code.modes[i] as usize] = if op.holds(g) { 1.0 } else { 0.0 };
         }
     }
 
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
-        self.run(t, x, |c| &c.rhs);
-        self.read(&self.code.derivatives, dx);
+        self.run(t, x, Which::Rhs);
+        self.results(Which::Rhs, dx);
     }
 
     fn jacobian_pattern(&self) -> Option<&[(u32, u32)]> {
@@ -272,13 +368,13 @@ impl System for Program {
     }
 
     fn jacobian(&mut self, t: f64, x: &[f64], values: &mut [f64]) {
-        self.run(t, x, |c| &c.jacobian);
-        self.read(&self.code.jacobian_values, values);
+        self.run(t, x, Which::Jacobian);
+        self.results(Which::Jacobian, values);
     }
 
     fn roots(&mut self, t: f64, x: &[f64], g: &mut [f64]) {
-        self.run(t, x, |c| &c.roots);
-        self.read(&self.code.guards, g);
+        self.run(t, x, Which::Roots);
+        self.results(Which::Roots, g);
     }
 
     fn time_events(&mut self, t0: f64, t_end: f64, out: &mut Vec<(f64, usize)>) {
@@ -306,7 +402,7 @@ impl System for Program {
     }
 
     fn outputs(&mut self, t: f64, x: &[f64], y: &mut [f64]) {
-        self.run(t, x, |c| &c.outputs);
-        self.read(&self.code.output_values, y);
+        self.run(t, x, Which::Outputs);
+        self.results(Which::Outputs, y);
     }
 }

@@ -1,0 +1,116 @@
+//! Plans compute bit for bit what the lowered code computes, with fewer dispatches
+//! when registers step evenly.
+
+use super::{Op, plan};
+use crate::interp::exec;
+use crate::interp::program::{Instr, Reg};
+
+/// Registers: 0 = param `k`, 1 = param `c`, 2..2+2n = states (p, q interleaved), then
+/// temporaries: per cell `v = p / k`, `rel = v_prev - v`, `f = k * q + c * rel`, and
+/// the results `f_i - f_{i+1}`.
+fn chain(n: u32) -> (Vec<Instr>, Vec<Reg>, usize) {
+    let state = |i: u32| 2 + i;
+    let mut next = 2 + 2 * n;
+    let mut fresh = || {
+        next += 1;
+        next - 1
+    };
+    let mut code = Vec::new();
+    let mut forces = Vec::new();
+    let mut prev_v = None;
+    for i in 0..n {
+        let v = fresh();
+        code.push(Instr::Div {
+            d: v,
+            a: state(2 * i),
+            b: 0,
+        });
+        let rel = fresh();
+        code.push(match prev_v {
+            Some(p) => Instr::Sub { d: rel, a: p, b: v },
+            None => Instr::Neg { d: rel, a: v },
+        });
+        let m = fresh();
+        code.push(Instr::Mul { d: m, a: 1, b: rel });
+        let f = fresh();
+        code.push(Instr::MulAdd {
+            d: f,
+            a: 0,
+            b: state(2 * i + 1),
+            c: m,
+        });
+        forces.push(f);
+        prev_v = Some(v);
+    }
+    let mut results = Vec::new();
+    for pair in forces.windows(2) {
+        let d = fresh();
+        code.push(Instr::Sub {
+            d,
+            a: pair[0],
+            b: pair[1],
+        });
+        results.push(d);
+    }
+    (code, results, next as usize)
+}
+
+fn run(code: &[Instr], results: &[Reg], n_regs: usize, regs: &[f64]) -> (Vec<u64>, usize) {
+    let persistent: Vec<bool> = (0..n_regs).map(|r| r < 2).collect();
+    let mut next = n_regs;
+    let p = plan(code, results, &persistent, &mut next);
+    let mut r = regs.to_vec();
+    r.resize(next, 0.0);
+    for &(block, n, reg) in &p.fills {
+        let v = r[reg as usize];
+        r[block..block + n].fill(v);
+    }
+    exec::run(&p, &mut r, &[], &mut [], &mut None);
+    let out = r[p.out..p.out + p.n_out]
+        .iter()
+        .map(|v| v.to_bits())
+        .collect();
+    (out, p.ops.len())
+}
+
+#[test]
+fn chain_plans_agree_with_the_lowered_order() {
+    for n in [1, 2, 3, 9, 40] {
+        let (code, results, n_regs) = chain(n);
+        let mut rng = fastrand::Rng::with_seed(n as u64);
+        let regs: Vec<f64> = (0..n_regs).map(|_| rng.f64() * 2.0 - 1.0).collect();
+        let mut scalar = regs.clone();
+        exec::run_straight(&code, &mut scalar);
+        let expected: Vec<u64> = results
+            .iter()
+            .map(|&r| scalar[r as usize].to_bits())
+            .collect();
+        let (got, ops) = run(&code, &results, n_regs, &regs);
+        assert_eq!(got, expected, "{n} cells");
+        if n >= 9 {
+            // Per kind one range (plus gathers and the result copy), not one per cell.
+            assert!(
+                ops <= 12,
+                "{n} cells: {ops} ops for {} instructions",
+                code.len()
+            );
+        }
+    }
+}
+
+#[test]
+fn newton_blocks_are_barriers() {
+    let code = [
+        Instr::Add { d: 3, a: 0, b: 1 },
+        Instr::Newton { block: 0 },
+        Instr::Add { d: 4, a: 1, b: 2 },
+    ];
+    let persistent = vec![false; 5];
+    let mut next = 5;
+    let p = plan(&code, &[3, 4], &persistent, &mut next);
+    let position = p
+        .ops
+        .iter()
+        .position(|op| matches!(op, Op::One(Instr::Newton { .. })));
+    assert_eq!(position, Some(1));
+}
