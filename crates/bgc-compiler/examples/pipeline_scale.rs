@@ -4,7 +4,9 @@
 //!
 //! Wall time comes from `Instant`; CPU time from the thread's scheduler statistics
 //! (`/proc/thread-self/schedstat`, nanoseconds on the CPU), which is what matters on
-//! a loaded machine where wall time includes waiting for a core.
+//! a loaded machine where wall time includes waiting for a core. Large files are
+//! parsed on several threads, so the CPU time of all threads (`/proc/self/stat`, 10 ms
+//! ticks) is shown too.
 
 use std::fmt::Write as _;
 use std::time::{Duration, Instant};
@@ -44,20 +46,40 @@ fn thread_cpu() -> Option<Duration> {
     Some(Duration::from_nanos(nanos))
 }
 
+/// CPU time of the whole process so far (every thread, finished ones included), in
+/// the kernel's clock ticks of 10 ms: the parser parses large files on several threads.
+fn process_cpu() -> Option<Duration> {
+    let text = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are 14th and 15th.
+    let rest = text.rsplit_once(')')?.1;
+    let mut fields = rest.split_whitespace().skip(11);
+    let utime: u64 = fields.next()?.parse().ok()?;
+    let stime: u64 = fields.next()?.parse().ok()?;
+    Some(Duration::from_millis((utime + stime) * 10))
+}
+
 /// Wall and CPU time of one stage.
 struct Stage {
     name: &'static str,
     wall: Duration,
     cpu: Option<Duration>,
+    all_cpu: Option<Duration>,
 }
 
 fn timed<T>(name: &'static str, stages: &mut Vec<Stage>, run: impl FnOnce() -> T) -> T {
     let cpu_start = thread_cpu();
+    let all_start = process_cpu();
     let start = Instant::now();
     let value = run();
     let wall = start.elapsed();
     let cpu = thread_cpu().zip(cpu_start).map(|(end, start)| end - start);
-    stages.push(Stage { name, wall, cpu });
+    let all_cpu = process_cpu().zip(all_start).map(|(end, start)| end - start);
+    stages.push(Stage {
+        name,
+        wall,
+        cpu,
+        all_cpu,
+    });
     value
 }
 
@@ -103,12 +125,19 @@ fn run(n: usize) -> Vec<Stage> {
 
 fn print_table(n: usize, stages: &[Stage]) {
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
-    println!("{:<34} {:>12} {:>12}", "stage", "wall ms", "cpu ms");
+    let show = |d: Option<Duration>| d.map_or_else(|| "-".to_string(), |d| format!("{:.1}", ms(d)));
+    println!(
+        "{:<34} {:>12} {:>12} {:>14}",
+        "stage", "wall ms", "cpu ms", "all threads ms"
+    );
     for stage in stages {
-        let cpu = stage
-            .cpu
-            .map_or_else(|| "-".to_string(), |d| format!("{:.1}", ms(d)));
-        println!("{:<34} {:>12.1} {:>12}", stage.name, ms(stage.wall), cpu);
+        println!(
+            "{:<34} {:>12.1} {:>12} {:>14}",
+            stage.name,
+            ms(stage.wall),
+            show(stage.cpu),
+            show(stage.all_cpu)
+        );
     }
     // The pipeline is lower + assign + generate (lower parses on its own).
     let pipeline = &stages[1..];
