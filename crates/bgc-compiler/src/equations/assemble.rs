@@ -11,6 +11,7 @@ use super::dag::{Dag, FastMap, children};
 use super::events;
 use super::jacobian::jacobian;
 use super::loops::Block;
+use super::memo::DenseMemo;
 use super::rebuild::rebuild;
 use super::sort::read_vars;
 use crate::graph::ElementKind;
@@ -64,20 +65,11 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
 
     let uses = count_uses(ctx, blocks);
     let mut value_of: Vec<Option<NodeId>> = vec![None; ctx.unknowns.len()];
-    let mut memo: FastMap<NodeId, NodeId> = FastMap::default();
+    let mut memo = DenseMemo::with_capacity(ctx.dag.nodes.len());
     let mut vars: Vec<ode::VarInfo> = Vec::new();
     let mut defs: Vec<Option<NodeId>> = Vec::new();
     let mut steps = Vec::new();
-    let mut taken: FastMap<String, u32> = FastMap::default();
-    let mut new_var = |vars: &mut Vec<ode::VarInfo>, out: &mut Dag, name: &str| {
-        // Two unnamed bonds between the same junctions would share a name.
-        let count = taken.entry(name.to_string()).or_insert(0);
-        *count += 1;
-        let name = if *count == 1 {
-            name.to_string()
-        } else {
-            format!("{name}#{count}")
-        };
+    let new_var = |vars: &mut Vec<ode::VarInfo>, out: &mut Dag, name: String| {
         vars.push(ode::VarInfo { name });
         let k = (vars.len() - 1) as u32;
         (k, out.intern(Node::Var(k)))
@@ -100,7 +92,7 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
                 if trivial || (uses[*u as usize] < 2 && !unknown.named) {
                     value_of[*u as usize] = Some(value);
                 } else {
-                    let (k, node) = new_var(&mut vars, &mut out, &unknown.name);
+                    let (k, node) = new_var(&mut vars, &mut out, ctx.name(*u));
                     steps.push(ode::Step::Assign { var: k, value });
                     defs.push(Some(value));
                     value_of[*u as usize] = Some(node);
@@ -113,7 +105,7 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
             } => {
                 let mut newton_vars = Vec::new();
                 for &t in tears {
-                    let (k, node) = new_var(&mut vars, &mut out, &ctx.unknowns[t as usize].name);
+                    let (k, node) = new_var(&mut vars, &mut out, ctx.name(t));
                     defs.push(None);
                     newton_vars.push(k);
                     value_of[t as usize] = Some(node);
@@ -135,12 +127,8 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
         }
     }
     let read = |u: u32, value_of: &[Option<NodeId>]| {
-        value_of[u as usize].unwrap_or_else(|| {
-            panic!(
-                "unknown {} read before it is computed",
-                ctx.unknowns[u as usize].name
-            )
-        })
+        value_of[u as usize]
+            .unwrap_or_else(|| panic!("unknown {} read before it is computed", ctx.name(u)))
     };
     let derivatives: Vec<NodeId> = ctx
         .states
@@ -175,6 +163,7 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
             })
             .collect()
     };
+    number_repeated_names(&mut vars);
     let jacobian = jacobian(&mut out, &defs, &derivatives);
     note_differential_causality(ctx);
     let e = &graph.experiment;
@@ -207,7 +196,7 @@ fn translate(
     out: &mut Dag,
     root: NodeId,
     value_of: &[Option<NodeId>],
-    memo: &mut FastMap<NodeId, NodeId>,
+    memo: &mut DenseMemo,
 ) -> NodeId {
     let mut leaf = |_: &mut Dag, node: Node| match node {
         Node::Var(u) => Some(
@@ -219,6 +208,24 @@ fn translate(
     rebuild(Some(&src.nodes), out, root, memo, &mut leaf)
 }
 
+/// Two unnamed bonds between the same junctions share a name: the second becomes
+/// `name#2`, the third `name#3`, in variable order.
+fn number_repeated_names(vars: &mut [ode::VarInfo]) {
+    let mut taken: FastMap<&str, u32> =
+        FastMap::with_capacity_and_hasher(vars.len(), Default::default());
+    let mut repeats = Vec::new();
+    for (k, var) in vars.iter().enumerate() {
+        let count = taken.entry(var.name.as_str()).or_insert(0);
+        *count += 1;
+        if *count > 1 {
+            repeats.push((k, *count));
+        }
+    }
+    for (k, count) in repeats {
+        vars[k].name = format!("{}#{count}", vars[k].name);
+    }
+}
+
 /// How many distinct expressions read each unknown: definitions of others, state
 /// derivatives, outputs, relations and Newton blocks.
 fn count_uses(ctx: &Ctx<'_>, blocks: &[Block]) -> Vec<u32> {
@@ -226,8 +233,11 @@ fn count_uses(ctx: &Ctx<'_>, blocks: &[Block]) -> Vec<u32> {
     let mut stamp = vec![u32::MAX; ctx.dag.nodes.len()];
     let mut stack = Vec::new();
     let mut pass = 0u32;
+    let mut read = Vec::new();
     let mut count = |root: NodeId, uses: &mut Vec<u32>| {
-        for v in read_vars(&ctx.dag, root, pass, &mut stamp, &mut stack) {
+        read.clear();
+        read_vars(&ctx.dag, root, pass, &mut stamp, &mut stack, &mut read);
+        for &v in &read {
             uses[v as usize] += 1;
         }
         pass += 1;

@@ -10,7 +10,7 @@ use bgc_parser::{Diagnostic, Span};
 use super::codes;
 use super::dag::{Dag, FastMap};
 use crate::causality::Assignment;
-use crate::graph::{BinOp, BondGraph, BondId, ElementId, Expr, SignalId, UnOp};
+use crate::graph::{BinOp, BondGraph, BondId, ElementId, ElementKind, Expr, SignalId, UnOp};
 use crate::ode::{CmpOp, Node, NodeId, StateKind};
 
 /// How an unknown is determined.
@@ -33,18 +33,39 @@ pub enum UnknownKind {
     Derivative(u32),
 }
 
+/// What defines an unknown, for messages: an element's law or a signal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Origin {
+    /// Not defined yet.
+    Nothing,
+    Element(ElementId),
+    Signal(SignalId),
+}
+
+/// An unknown carries no name: names are formed from its kind only when a variable is
+/// emitted or a message is written ([`Ctx::name`]), not once per bond up front.
 #[derive(Clone, Debug)]
 pub struct Unknown {
     pub kind: UnknownKind,
-    /// The variable's name in the result: `front.damper.e`, `b7.f`, `front.travel`.
-    pub name: String,
     /// The element (or signal) whose law defines it, for traces and messages.
-    pub origin: String,
+    pub origin: Origin,
     pub def: Option<Def>,
     /// Named by the user (a named bond or a signal): kept as a variable when not trivial.
     pub named: bool,
     /// Efforts and flows of R elements are the preferred tearing variables.
     pub of_resistor: bool,
+}
+
+impl Unknown {
+    pub fn new(kind: UnknownKind, origin: Origin, named: bool) -> Unknown {
+        Unknown {
+            kind,
+            origin,
+            def: None,
+            named,
+            of_resistor: false,
+        }
+    }
 }
 
 /// Where an element's `p`/`q` comes from.
@@ -95,28 +116,17 @@ impl<'g> Ctx<'g> {
         let mut unknowns = Vec::with_capacity(2 * graph.bonds.len() + graph.signals.len());
         for (i, bond) in graph.bonds.iter().enumerate() {
             let b = BondId(i as u32);
-            let base = bond_name(graph, b);
             let named = bond.name.is_some();
-            for (kind, suffix) in [(UnknownKind::Effort(b), "e"), (UnknownKind::Flow(b), "f")] {
-                unknowns.push(Unknown {
-                    kind,
-                    name: format!("{base}.{suffix}"),
-                    origin: String::new(),
-                    def: None,
-                    named,
-                    of_resistor: false,
-                });
-            }
+            unknowns.push(Unknown::new(UnknownKind::Effort(b), Origin::Nothing, named));
+            unknowns.push(Unknown::new(UnknownKind::Flow(b), Origin::Nothing, named));
         }
-        for (i, signal) in graph.signals.iter().enumerate() {
-            unknowns.push(Unknown {
-                kind: UnknownKind::Signal(SignalId(i as u32)),
-                name: signal.name.clone(),
-                origin: format!("signal {}", signal.name),
-                def: None,
-                named: true,
-                of_resistor: false,
-            });
+        for i in 0..graph.signals.len() {
+            let s = SignalId(i as u32);
+            unknowns.push(Unknown::new(
+                UnknownKind::Signal(s),
+                Origin::Signal(s),
+                true,
+            ));
         }
         Ctx {
             graph,
@@ -159,15 +169,59 @@ impl<'g> Ctx<'g> {
 
     /// Give unknown `u` its definition. Two definitions mean the strokes are
     /// inconsistent, which causality must not produce: that is a compiler bug.
-    pub fn define(&mut self, u: u32, def: Def, origin: &str) {
+    pub fn define(&mut self, u: u32, def: Def, origin: Origin) {
+        if self.unknowns[u as usize].def.is_some() {
+            panic!(
+                "unknown {} defined twice (second by {origin:?})",
+                self.name(u)
+            );
+        }
         let unknown = &mut self.unknowns[u as usize];
-        assert!(
-            unknown.def.is_none(),
-            "unknown {} defined twice (second by {origin})",
-            unknown.name
-        );
         unknown.def = Some(def);
-        unknown.origin = origin.to_string();
+        unknown.origin = origin;
+    }
+
+    /// The name of unknown `u` in the result and in messages: `front.damper.e`,
+    /// `b7.f`, `front.travel`, `m2.p`, `der(m2.p)`.
+    pub fn name(&self, u: u32) -> String {
+        let mut name = String::with_capacity(24);
+        self.push_name(u, &mut name);
+        name
+    }
+
+    fn push_name(&self, u: u32, name: &mut String) {
+        let graph = self.graph;
+        match self.unknowns[u as usize].kind {
+            UnknownKind::Effort(b) => {
+                push_bond_name(graph, b, name);
+                name.push_str(".e");
+            }
+            UnknownKind::Flow(b) => {
+                push_bond_name(graph, b, name);
+                name.push_str(".f");
+            }
+            UnknownKind::Signal(s) => name.push_str(&graph.signals[s.index()].name),
+            UnknownKind::DependentState(el) => {
+                let element = &graph.elements[el.index()];
+                name.push_str(&element.name);
+                name.push('.');
+                name.push_str(state_letter(element.kind));
+            }
+            UnknownKind::Derivative(v) => {
+                name.push_str("der(");
+                self.push_name(v, name);
+                name.push(')');
+            }
+        }
+    }
+
+    /// The span of what defines unknown `u` (the element; the whole model for a
+    /// signal, or an unknown not yet defined).
+    pub fn origin_span(&self, u: u32) -> Span {
+        match self.unknowns[u as usize].origin {
+            Origin::Element(el) => self.graph.elements[el.index()].span,
+            Origin::Signal(_) | Origin::Nothing => self.graph.span,
+        }
     }
 
     /// Lower a resolved expression into the first DAG. Relations outside `noevent`
@@ -301,6 +355,14 @@ pub fn comparison(op: BinOp) -> Option<CmpOp> {
     })
 }
 
+/// The letter of a storage element's (or detector's) state: `p` or `q`.
+pub fn state_letter(kind: ElementKind) -> &'static str {
+    match kind {
+        ElementKind::I | ElementKind::De => "p",
+        _ => "q",
+    }
+}
+
 /// `-x` as an expression, for the symbolic inversions.
 pub fn negate(e: Expr) -> Expr {
     Expr::Unary(UnOp::Neg, Box::new(e))
@@ -308,20 +370,28 @@ pub fn negate(e: Expr) -> Expr {
 
 /// The readable name of a bond: its own name, else the element at its end that is
 /// not a junction (`front.damper`, `lever.2`), else `from->to`.
-pub fn bond_name(graph: &BondGraph, b: BondId) -> String {
+fn push_bond_name(graph: &BondGraph, b: BondId, name: &mut String) {
     let bond = &graph.bonds[b.index()];
-    if let Some(name) = &bond.name {
-        return name.clone();
+    if let Some(own) = &bond.name {
+        name.push_str(own);
+        return;
     }
     for end in [bond.to, bond.from] {
         let element = &graph.elements[end.element.index()];
         match element.kind.ports() {
-            Some(1) => return element.name.clone(),
-            Some(_) => return format!("{}.{}", element.name, end.port),
+            Some(1) => {
+                name.push_str(&element.name);
+                return;
+            }
+            Some(_) => {
+                use std::fmt::Write as _;
+                let _ = write!(name, "{}.{}", element.name, end.port);
+                return;
+            }
             None => {}
         }
     }
-    let from = &graph.elements[bond.from.element.index()].name;
-    let to = &graph.elements[bond.to.element.index()].name;
-    format!("{from}->{to}")
+    name.push_str(&graph.elements[bond.from.element.index()].name);
+    name.push_str("->");
+    name.push_str(&graph.elements[bond.to.element.index()].name);
 }

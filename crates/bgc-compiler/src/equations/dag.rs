@@ -7,53 +7,34 @@
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
+use super::intern::InternTable;
 use crate::ode::{BinOp, Func, Node, NodeId, UnOp};
 
-/// The hashable identity of a node (constants by their bit pattern).
-#[derive(Clone, Copy, PartialEq, Eq, Hash)]
-enum Key {
-    Const(u64),
-    Time,
-    Param(u32),
-    State(u32),
-    Var(u32),
-    Mode(u32),
-    Unary(UnOp, u32),
-    Binary(BinOp, u32, u32),
-    Call1(Func, u32),
-    Call2(Func, u32, u32),
-    If(u32, u32, u32),
-}
-
-fn key(node: Node) -> Key {
-    match node {
-        // -0.0 and 0.0 share one node: no law distinguishes them.
-        Node::Const(c) => Key::Const(if c == 0.0 { 0 } else { c.to_bits() }),
-        Node::Time => Key::Time,
-        Node::Param(i) => Key::Param(i),
-        Node::State(i) => Key::State(i),
-        Node::Var(i) => Key::Var(i),
-        Node::Mode(i) => Key::Mode(i),
-        Node::Unary(op, a) => Key::Unary(op, a.0),
-        Node::Binary(op, a, b) => Key::Binary(op, a.0, b.0),
-        Node::Call1(f, a) => Key::Call1(f, a.0),
-        Node::Call2(f, a, b) => Key::Call2(f, a.0, b.0),
-        Node::If(c, a, b) => Key::If(c.0, a.0, b.0),
-    }
-}
-
-/// A small multiplicative hasher: node keys are a few integers, and SipHash would
-/// dominate the cost of building large models.
+/// A small multiplicative hasher (FxHash's step) for the maps keyed by ids and names:
+/// SipHash would dominate the cost of building large models. `finish` rotates the
+/// well-mixed high bits down, because the table picks buckets by the low bits, which a
+/// multiplication leaves depending on the low bits of the input alone (ids that agree
+/// in their low bits would otherwise share long probe sequences).
 #[derive(Default)]
 pub struct FastHasher(u64);
 
 impl Hasher for FastHasher {
     fn finish(&self) -> u64 {
-        self.0
+        self.0.rotate_left(26)
     }
     fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
+        // Strings (names) word by word; the tail padded with zeros.
+        let mut chunks = bytes.chunks_exact(8);
+        for chunk in &mut chunks {
+            let mut word = [0u8; 8];
+            word.copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+        let rest = chunks.remainder();
+        if !rest.is_empty() {
+            let mut word = [0u8; 8];
+            word[..rest.len()].copy_from_slice(rest);
+            self.write_u64(u64::from_le_bytes(word));
         }
     }
     fn write_u8(&mut self, i: u8) {
@@ -75,11 +56,50 @@ impl Hasher for FastHasher {
 
 pub type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<FastHasher>>;
 
+/// No node yet, in the dense tables below.
+const NONE: u32 = u32::MAX;
+
 /// The DAG under construction. Children always precede parents.
-#[derive(Default)]
+///
+/// Leaves (params, states, variables, modes, time, 0 and 1) are found through dense
+/// tables indexed by their number: they are the most frequent nodes asked for, and a
+/// table read is much cheaper than hashing. Everything else goes through `index`.
 pub struct Dag {
     pub nodes: Vec<Node>,
-    index: FastMap<Key, NodeId>,
+    index: InternTable,
+    params: Vec<u32>,
+    states: Vec<u32>,
+    vars: Vec<u32>,
+    modes: Vec<u32>,
+    /// Time, 0.0 and 1.0 (`NONE` until first made).
+    time: u32,
+    zero: u32,
+    one: u32,
+}
+
+impl Default for Dag {
+    fn default() -> Dag {
+        Dag {
+            nodes: Vec::new(),
+            index: InternTable::default(),
+            params: Vec::new(),
+            states: Vec::new(),
+            vars: Vec::new(),
+            modes: Vec::new(),
+            time: NONE,
+            zero: NONE,
+            one: NONE,
+        }
+    }
+}
+
+/// The slot of leaf `i` in a dense table, grown on demand.
+fn slot(table: &mut Vec<u32>, i: u32) -> &mut u32 {
+    let i = i as usize;
+    if table.len() <= i {
+        table.resize((i + 1).max(2 * table.len()), NONE);
+    }
+    &mut table[i]
 }
 
 impl Dag {
@@ -88,7 +108,9 @@ impl Dag {
     pub fn with_capacity(nodes: usize) -> Dag {
         Dag {
             nodes: Vec::with_capacity(nodes),
-            index: FastMap::with_capacity_and_hasher(nodes, Default::default()),
+            // About half the nodes are leaves, which the table does not hold.
+            index: InternTable::with_capacity(nodes / 2),
+            ..Dag::default()
         }
     }
 
@@ -108,17 +130,52 @@ impl Dag {
         self.constant(id) == Some(value)
     }
 
+    fn push(&mut self, node: Node) -> NodeId {
+        // `NONE` itself is never an id: the tables would mistake it for "no node".
+        let id = u32::try_from(self.nodes.len())
+            .ok()
+            .filter(|&i| i != NONE)
+            .expect("expression DAG exceeds 2^32 - 1 nodes");
+        self.nodes.push(node);
+        NodeId(id)
+    }
+
     /// Store a node as given (no simplification), reusing an identical one.
     pub fn intern(&mut self, node: Node) -> NodeId {
-        let k = key(node);
-        if let Some(&id) = self.index.get(&k) {
-            return id;
+        let table = match node {
+            Node::Param(i) => slot(&mut self.params, i),
+            Node::State(i) => slot(&mut self.states, i),
+            Node::Var(i) => slot(&mut self.vars, i),
+            Node::Mode(i) => slot(&mut self.modes, i),
+            _ => return self.intern_hashed(node),
+        };
+        if *table != NONE {
+            return NodeId(*table);
         }
-        let id =
-            NodeId(u32::try_from(self.nodes.len()).expect("expression DAG exceeds 2^32 nodes"));
-        self.nodes.push(node);
-        self.index.insert(k, id);
-        id
+        *table = self.nodes.len() as u32;
+        self.push(node)
+    }
+
+    fn intern_hashed(&mut self, node: Node) -> NodeId {
+        let cached = match node {
+            Node::Time => Some(&mut self.time),
+            // A float pattern matches by `==`: -0.0 is 0.0 here too.
+            Node::Const(0.0) => Some(&mut self.zero),
+            Node::Const(1.0) => Some(&mut self.one),
+            _ => None,
+        };
+        if let Some(cached) = cached {
+            if *cached == NONE {
+                *cached = self.nodes.len() as u32;
+                return self.push(node);
+            }
+            return NodeId(*cached);
+        }
+        let next = self.nodes.len() as u32;
+        match self.index.find_or_insert(&self.nodes, node, next) {
+            Some(id) => id,
+            None => self.push(node),
+        }
     }
 
     pub fn num(&mut self, value: f64) -> NodeId {

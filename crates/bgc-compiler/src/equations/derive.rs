@@ -2,7 +2,8 @@
 //! leaf is (time, params, states, variables), so one routine serves the time
 //! derivative of dependent storage, the Jacobian and the linearity test of loops.
 
-use super::dag::{Dag, FastMap};
+use super::dag::Dag;
+use super::memo::Memo;
 use crate::ode::{BinOp, Func, Node, NodeId, UnOp};
 
 /// The derivative of a leaf node (`Time`, `Param`, `State` or `Var`); constants and
@@ -14,10 +15,10 @@ pub type LeafRule<'a> = dyn FnMut(&mut Dag, Node) -> NodeId + 'a;
 pub fn derive(
     dag: &mut Dag,
     root: NodeId,
-    memo: &mut FastMap<NodeId, NodeId>,
+    memo: &mut impl Memo,
     leaf: &mut LeafRule<'_>,
 ) -> NodeId {
-    if let Some(&d) = memo.get(&root) {
+    if let Some(d) = memo.get(root) {
         return d;
     }
     let node = dag.node(root);

@@ -4,7 +4,7 @@
 use bgc_parser::Diagnostic;
 
 use super::codes;
-use super::context::{Ctx, Def, StateRef};
+use super::context::{Ctx, Def, Origin, StateRef};
 use super::invert::invert;
 use super::storage::time_derivative;
 use crate::graph::{BondId, Element, ElementId, ElementKind, Expr, Var};
@@ -19,7 +19,11 @@ pub fn define_all(ctx: &mut Ctx<'_>) {
     for (i, signal) in graph.signals.iter().enumerate() {
         let u = ctx.signal(crate::graph::SignalId(i as u32));
         let value = ctx.lower(&signal.value, &signal.name, signal.span);
-        ctx.define(u, Def::Explicit(value), &signal.name);
+        ctx.define(
+            u,
+            Def::Explicit(value),
+            Origin::Signal(crate::graph::SignalId(i as u32)),
+        );
     }
 }
 
@@ -53,13 +57,14 @@ type BondVariable = fn(BondId) -> u32;
 /// flow is the signed sum of theirs (+ into the junction, − out). A 1-junction dually.
 fn junction(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, zero: bool) {
     // The strong bond of a 0-junction imposes effort on it; of a 1-junction, flow.
-    let strong: Vec<BondId> = element
+    let mut strong_bonds = element
         .ports
         .iter()
         .copied()
-        .filter(|&b| imposes_effort(ctx, id, b) != zero)
-        .collect();
-    let [strong] = strong.as_slice() else {
+        .filter(|&b| imposes_effort(ctx, id, b) != zero);
+    let first = strong_bonds.next();
+    let more = strong_bonds.count();
+    let (Some(strong), 0) = (first, more) else {
         let what = if zero { "effort" } else { "flow" };
         ctx.diags.push(Diagnostic::error(
             codes::INVALID_CAUSALITY,
@@ -67,12 +72,11 @@ fn junction(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, zero: bool) {
             format!(
                 "junction `{}` needs exactly one bond imposing its {what}, but has {}",
                 element.name,
-                strong.len()
+                usize::from(first.is_some()) + more
             ),
         ));
         return;
     };
-    let strong = *strong;
     let (common, summed): (BondVariable, BondVariable) = if zero {
         (Ctx::effort, Ctx::flow)
     } else {
@@ -90,7 +94,7 @@ fn junction(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, zero: bool) {
     let given = ctx.var(common(strong));
     let mut sum = ctx.dag.zero();
     for &b in element.ports.iter().filter(|&&b| b != strong) {
-        ctx.define(common(b), Def::Explicit(given), &element.name);
+        ctx.define(common(b), Def::Explicit(given), Origin::Element(id));
         let term = ctx.var(summed(b));
         sum = if -strong_sign * sign(b) > 0.0 {
             ctx.dag.add(sum, term)
@@ -98,7 +102,7 @@ fn junction(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, zero: bool) {
             ctx.dag.sub(sum, term)
         };
     }
-    ctx.define(summed(strong), Def::Explicit(sum), &element.name);
+    ctx.define(summed(strong), Def::Explicit(sum), Origin::Element(id));
 }
 
 /// I (output `f`, state `p`) or C (output `e`, state `q`).
@@ -116,7 +120,7 @@ fn storage(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, output: Var, sta
     match ctx.state_of[id.index()] {
         Some(StateRef::Integral(_)) => {
             let value = ctx.lower(&law.rhs, &element.name, law.span);
-            ctx.define(out, Def::Explicit(value), &element.name);
+            ctx.define(out, Def::Explicit(value), Origin::Element(id));
         }
         Some(StateRef::Dependent(u)) => {
             // The graph imposes `out`; the state follows from the law's inverse, and
@@ -143,10 +147,10 @@ fn storage(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, output: Var, sta
                 return;
             };
             let value = ctx.lower(&inverse, &element.name, law.span);
-            ctx.define(u, Def::Explicit(value), &element.name);
+            ctx.define(u, Def::Explicit(value), Origin::Element(id));
             let derivative = time_derivative(ctx, u);
             let value = ctx.var(derivative);
-            ctx.define(other, Def::Explicit(value), &element.name);
+            ctx.define(other, Def::Explicit(value), Origin::Element(id));
         }
         None => panic!("storage element `{}` was not classified", element.name),
     }
@@ -164,7 +168,7 @@ fn resistor(ctx: &mut Ctx<'_>, id: ElementId, element: &Element) {
     };
     if let Some(law) = element.laws.iter().find(|l| l.lhs == output) {
         let value = ctx.lower(&law.rhs, &element.name, law.span);
-        ctx.define(out, Def::Explicit(value), &element.name);
+        ctx.define(out, Def::Explicit(value), Origin::Element(id));
         return;
     }
     let Some(law) = element.laws.iter().find(|l| l.lhs == input) else {
@@ -179,7 +183,7 @@ fn resistor(ctx: &mut Ctx<'_>, id: ElementId, element: &Element) {
     let is_output = |e: &Expr| *e == own_output;
     if let Some(inverse) = invert(&law.rhs, &is_output, inp.clone()) {
         let value = ctx.lower(&inverse, &element.name, law.span);
-        ctx.define(out, Def::Explicit(value), &element.name);
+        ctx.define(out, Def::Explicit(value), Origin::Element(id));
         return;
     }
     // No clean inverse: `law.rhs(out) - input = 0`, solved for `out` at run time.
@@ -189,7 +193,7 @@ fn resistor(ctx: &mut Ctx<'_>, id: ElementId, element: &Element) {
         _ => ctx.var(Ctx::effort(bond)),
     };
     let residual = ctx.dag.sub(law_value, input_value);
-    ctx.define(out, Def::Implicit(residual), &element.name);
+    ctx.define(out, Def::Implicit(residual), Origin::Element(id));
     let (have, need) = if output == Var::E {
         ("f", "e")
     } else {
@@ -231,7 +235,7 @@ fn source(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, imposed: Var) {
     } else {
         Ctx::flow(bond)
     };
-    ctx.define(u, Def::Explicit(value), &element.name);
+    ctx.define(u, Def::Explicit(value), Origin::Element(id));
 }
 
 /// De imposes zero flow, Df zero effort; their pseudo-states integrate the other.
@@ -256,7 +260,7 @@ fn detector(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, imposed: Var) {
     } else {
         Ctx::flow(bond)
     };
-    ctx.define(u, Def::Explicit(zero), &element.name);
+    ctx.define(u, Def::Explicit(zero), Origin::Element(id));
 }
 
 /// TF (`e1 = n·e2`, `f2 = n·f1`) or GY (`e1 = r·f2`, `e2 = r·f1`), solved for the
@@ -278,7 +282,7 @@ fn two_port(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, gyrator: bool) 
         Ctx::effort(b2),
         Ctx::flow(b2),
     );
-    let name = element.name.as_str();
+    let name = Origin::Element(id);
     match (
         gyrator,
         imposes_effort(ctx, id, b1),
@@ -321,7 +325,7 @@ fn scaled(
     source: u32,
     modulus: NodeId,
     multiply: bool,
-    origin: &str,
+    origin: Origin,
 ) {
     let s = ctx.var(source);
     let value = if multiply {

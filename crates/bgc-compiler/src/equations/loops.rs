@@ -8,8 +8,7 @@ use super::context::{Ctx, Def, UnknownKind};
 use super::dag::{Dag, FastMap, children};
 use super::derive::derive;
 use super::rebuild::rebuild;
-use super::sort::components;
-use super::storage::element_span;
+use super::sort::{Rows, components};
 use crate::ode::{Node, NodeId};
 
 /// Loops with more tearing variables than this go to Newton even when affine: the
@@ -30,17 +29,14 @@ pub enum Block {
 }
 
 /// Turn the loop `members` (a strongly connected component) into blocks.
-pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &[Vec<u32>], members: &[u32]) -> Vec<Block> {
+pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &Rows, members: &[u32]) -> Vec<Block> {
     let (tears, rest) = tear(ctx, deps, members);
     // Each non-tear member as an expression of the tears and of earlier unknowns.
     let mut expanded: FastMap<u32, NodeId> = FastMap::default();
     let mut memo = FastMap::default();
     for &v in &rest {
         let Some(Def::Explicit(def)) = ctx.unknowns[v as usize].def else {
-            panic!(
-                "implicit unknown {} was not torn",
-                ctx.unknowns[v as usize].name
-            )
+            panic!("implicit unknown {} was not torn", ctx.name(v))
         };
         let value = substitute(&mut ctx.dag, def, &expanded, &mut memo);
         expanded.insert(v, value);
@@ -62,10 +58,10 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &[Vec<u32>], members: &[u32]) -> Vec<
     let jacobian = jacobian(&mut ctx.dag, &residuals, &tears);
     let names = tears
         .iter()
-        .map(|&t| format!("`{}`", ctx.unknowns[t as usize].name))
+        .map(|&t| format!("`{}`", ctx.name(t)))
         .collect::<Vec<_>>()
         .join(", ");
-    let span = element_span(ctx, &ctx.unknowns[tears[0] as usize].origin.clone());
+    let span = ctx.origin_span(tears[0]);
     let differential = members.iter().any(|&m| {
         matches!(
             ctx.unknowns[m as usize].kind,
@@ -131,27 +127,29 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &[Vec<u32>], members: &[u32]) -> Vec<
 /// unknowns first (they must be iterated), then greedily the member of a remaining
 /// cycle that is an R variable and read most often. Returns the tears and the other
 /// members in causal order.
-fn tear(ctx: &Ctx<'_>, deps: &[Vec<u32>], members: &[u32]) -> (Vec<u32>, Vec<u32>) {
+fn tear(ctx: &Ctx<'_>, deps: &Rows, members: &[u32]) -> (Vec<u32>, Vec<u32>) {
     let local: FastMap<u32, usize> = members.iter().enumerate().map(|(i, &m)| (m, i)).collect();
     let mut torn = vec![false; members.len()];
     for (i, &m) in members.iter().enumerate() {
         torn[i] = matches!(ctx.unknowns[m as usize].def, Some(Def::Implicit(_)));
     }
     loop {
-        let successors = |i: usize| -> Vec<usize> {
+        let successors = Rows::from_fn(members.len(), |i, row| {
             if torn[i] {
-                return Vec::new();
+                return;
             }
-            deps[members[i] as usize]
-                .iter()
-                .filter_map(|d| local.get(d).copied())
-                .filter(|&j| !torn[j])
-                .collect()
-        };
-        let order = components(members.len(), &successors);
+            row.extend(
+                deps.row(members[i] as usize)
+                    .iter()
+                    .filter_map(|d| local.get(d).copied())
+                    .filter(|&j| !torn[j])
+                    .map(|j| j as u32),
+            );
+        });
+        let order = components(&successors);
         let cyclic = order
             .iter()
-            .find(|c| c.len() > 1 || successors(c[0]).contains(&c[0]));
+            .find(|c| c.len() > 1 || successors.row(c[0] as usize).contains(&c[0]));
         let Some(cycle) = cyclic else {
             let tears = members
                 .iter()
@@ -160,17 +158,17 @@ fn tear(ctx: &Ctx<'_>, deps: &[Vec<u32>], members: &[u32]) -> (Vec<u32>, Vec<u32
                 .map(|(&m, _)| m)
                 .collect();
             let rest = order
-                .into_iter()
+                .iter()
                 .flatten()
-                .filter(|&i| !torn[i])
-                .map(|i| members[i])
+                .filter(|&&i| !torn[i as usize])
+                .map(|&i| members[i as usize])
                 .collect();
             return (tears, rest);
         };
-        let readers = |i: usize| {
+        let readers = |i: u32| {
             cycle
                 .iter()
-                .filter(|&&j| successors(j).contains(&i))
+                .filter(|&&j| successors.row(j as usize).contains(&i))
                 .count()
         };
         let best = cycle
@@ -178,12 +176,12 @@ fn tear(ctx: &Ctx<'_>, deps: &[Vec<u32>], members: &[u32]) -> (Vec<u32>, Vec<u32
             .copied()
             .max_by_key(|&i| {
                 (
-                    ctx.unknowns[members[i] as usize].of_resistor,
+                    ctx.unknowns[members[i as usize] as usize].of_resistor,
                     readers(i),
                     std::cmp::Reverse(i),
                 )
             })
-            .expect("a cycle has members");
+            .expect("a cycle has members") as usize;
         torn[best] = true;
     }
 }

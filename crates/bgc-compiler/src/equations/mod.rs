@@ -17,9 +17,11 @@ mod dag;
 mod derive;
 mod element_laws;
 mod events;
+mod intern;
 mod invert;
 mod jacobian;
 mod loops;
+mod memo;
 mod rebuild;
 mod sort;
 mod storage;
@@ -77,7 +79,7 @@ fn order(ctx: &mut Ctx<'_>) -> Vec<Block> {
         .filter(|&u| ctx.unknowns[u].def.is_none())
         .collect();
     if let Some(&u) = undefined.first() {
-        let name = ctx.unknowns[u].name.clone();
+        let name = ctx.name(u as u32);
         ctx.diags.push(Diagnostic::error(
             codes::UNDEFINED_QUANTITY,
             ctx.graph.span,
@@ -85,22 +87,20 @@ fn order(ctx: &mut Ctx<'_>) -> Vec<Block> {
         ));
         return Vec::new();
     }
-    let successors = |u: usize| deps[u].iter().map(|&v| v as usize).collect();
-    let components = sort::components(ctx.unknowns.len(), &successors);
+    let components = sort::components(&deps);
     let mut blocks = Vec::with_capacity(ctx.unknowns.len());
-    for component in components {
-        let members: Vec<u32> = component.iter().map(|&u| u as u32).collect();
-        let single = members.len() == 1;
-        if single
-            && !sort::is_self_loop(&deps, component[0])
+    for members in components.iter() {
+        let first = members[0];
+        if members.len() == 1
+            && !sort::is_self_loop(&deps, first as usize)
             && matches!(
-                ctx.unknowns[component[0]].def,
+                ctx.unknowns[first as usize].def,
                 Some(context::Def::Explicit(_))
             )
         {
-            blocks.push(Block::Assign(members[0]));
+            blocks.push(Block::Assign(first));
         } else {
-            blocks.extend(loops::solve_loop(ctx, &deps, &members));
+            blocks.extend(loops::solve_loop(ctx, &deps, members));
         }
     }
     blocks

@@ -1,7 +1,8 @@
 //! Rebuilding an expression node by node through the simplifying constructors, with
 //! some leaves replaced: substitution inside one DAG, or translation into another.
 
-use super::dag::{Dag, FastMap};
+use super::dag::Dag;
+use super::memo::Memo;
 use crate::ode::{Node, NodeId};
 
 /// The replacement of a leaf, or `None` to keep it.
@@ -14,10 +15,10 @@ pub fn rebuild(
     src: Option<&[Node]>,
     dst: &mut Dag,
     root: NodeId,
-    memo: &mut FastMap<NodeId, NodeId>,
+    memo: &mut impl Memo,
     leaf: &mut LeafMap<'_>,
 ) -> NodeId {
-    if let Some(&done) = memo.get(&root) {
+    if let Some(done) = memo.get(root) {
         return done;
     }
     let node = match src {

@@ -1,36 +1,92 @@
 //! Causal ordering: the dependency graph of the unknowns, its strongly connected
 //! components in dependency order (Tarjan, iterative so that long chains do not
 //! overflow the stack), and the blocks they become.
+//!
+//! Graphs and components are flat arrays with row starts (compressed sparse rows),
+//! not a `Vec` per unknown: a 10^5-cell model has over a million unknowns.
 
 use super::context::{Ctx, Def};
 use super::dag::{Dag, children};
 use crate::ode::{Node, NodeId};
 
-/// The unknowns read by each unknown's definition.
-pub fn dependencies(ctx: &Ctx<'_>) -> Vec<Vec<u32>> {
-    let mut stamp = vec![u32::MAX; ctx.dag.nodes.len()];
-    let mut stack = Vec::new();
-    ctx.unknowns
-        .iter()
-        .enumerate()
-        .map(|(u, unknown)| match unknown.def {
-            Some(Def::Explicit(root) | Def::Implicit(root)) => {
-                read_vars(&ctx.dag, root, u as u32, &mut stamp, &mut stack)
-            }
-            None => Vec::new(),
-        })
-        .collect()
+/// Rows of `u32`s: row `i` is `items[start[i]..start[i + 1]]`.
+#[derive(Clone, Debug)]
+pub struct Rows {
+    start: Vec<u32>,
+    items: Vec<u32>,
 }
 
-/// The distinct `Var` leaves under `root`; `stamp` marks nodes seen in this pass.
+impl Rows {
+    pub fn with_capacity(rows: usize, items: usize) -> Rows {
+        let mut start = Vec::with_capacity(rows + 1);
+        start.push(0);
+        Rows {
+            start,
+            items: Vec::with_capacity(items),
+        }
+    }
+
+    /// Rows built by `fill(i, row)` appending row `i`'s items.
+    pub fn from_fn(n: usize, mut fill: impl FnMut(usize, &mut Vec<u32>)) -> Rows {
+        let mut rows = Rows::with_capacity(n, n);
+        for i in 0..n {
+            fill(i, &mut rows.items);
+            rows.end_row();
+        }
+        rows
+    }
+
+    /// Close the row being appended to `items`.
+    fn end_row(&mut self) {
+        let end = u32::try_from(self.items.len()).expect("more than 2^32 dependencies");
+        self.start.push(end);
+    }
+
+    pub fn len(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    pub fn row(&self, i: usize) -> &[u32] {
+        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = &[u32]> {
+        (0..self.len()).map(|i| self.row(i))
+    }
+}
+
+/// The unknowns read by each unknown's definition.
+pub fn dependencies(ctx: &Ctx<'_>) -> Rows {
+    let mut stamp = vec![u32::MAX; ctx.dag.nodes.len()];
+    let mut stack = Vec::new();
+    let n = ctx.unknowns.len();
+    let mut rows = Rows::with_capacity(n, 2 * n);
+    for (u, unknown) in ctx.unknowns.iter().enumerate() {
+        if let Some(Def::Explicit(root) | Def::Implicit(root)) = unknown.def {
+            read_vars(
+                &ctx.dag,
+                root,
+                u as u32,
+                &mut stamp,
+                &mut stack,
+                &mut rows.items,
+            );
+        }
+        rows.end_row();
+    }
+    rows
+}
+
+/// Append the distinct `Var` leaves under `root` to `vars`; `stamp` marks nodes seen
+/// in this pass.
 pub fn read_vars(
     dag: &Dag,
     root: NodeId,
     pass: u32,
     stamp: &mut [u32],
     stack: &mut Vec<NodeId>,
-) -> Vec<u32> {
-    let mut vars = Vec::new();
+    vars: &mut Vec<u32>,
+) {
     stack.push(root);
     while let Some(id) = stack.pop() {
         if stamp[id.index()] == pass {
@@ -43,22 +99,22 @@ pub fn read_vars(
         }
         stack.extend(children(node));
     }
-    vars
 }
 
 /// Strongly connected components of the graph `0..n` → `successors`, each emitted
 /// after every component it reaches (so: dependencies first). Members of a
 /// component come in discovery order.
-pub fn components(n: usize, successors: &dyn Fn(usize) -> Vec<usize>) -> Vec<Vec<usize>> {
-    const UNSEEN: usize = usize::MAX;
+pub fn components(successors: &Rows) -> Rows {
+    const UNSEEN: u32 = u32::MAX;
+    let n = successors.len();
     let mut index = vec![UNSEEN; n];
-    let mut low = vec![0; n];
+    let mut low = vec![0u32; n];
     let mut on_stack = vec![false; n];
-    let mut stack = Vec::new();
-    let mut result = Vec::new();
-    let mut next = 0;
-    // Each frame: a node, its successors, and how many of them are done.
-    let mut frames: Vec<(usize, Vec<usize>, usize)> = Vec::new();
+    let mut stack: Vec<u32> = Vec::new();
+    let mut result = Rows::with_capacity(n, n);
+    let mut next = 0u32;
+    // Each frame: a node and how many of its successors are done.
+    let mut frames: Vec<(u32, u32)> = Vec::new();
     for start in 0..n {
         if index[start] != UNSEEN {
             continue;
@@ -66,21 +122,22 @@ pub fn components(n: usize, successors: &dyn Fn(usize) -> Vec<usize>) -> Vec<Vec
         index[start] = next;
         low[start] = next;
         next += 1;
-        stack.push(start);
+        stack.push(start as u32);
         on_stack[start] = true;
-        frames.push((start, successors(start), 0));
+        frames.push((start as u32, 0));
         while let Some(frame) = frames.last_mut() {
-            let v = frame.0;
-            if frame.2 < frame.1.len() {
-                let w = frame.1[frame.2];
-                frame.2 += 1;
+            let v = frame.0 as usize;
+            let out = successors.row(v);
+            if (frame.1 as usize) < out.len() {
+                let w = out[frame.1 as usize] as usize;
+                frame.1 += 1;
                 if index[w] == UNSEEN {
                     index[w] = next;
                     low[w] = next;
                     next += 1;
-                    stack.push(w);
+                    stack.push(w as u32);
                     on_stack[w] = true;
-                    frames.push((w, successors(w), 0));
+                    frames.push((w as u32, 0));
                 } else if on_stack[w] {
                     low[v] = low[v].min(index[w]);
                 }
@@ -88,21 +145,21 @@ pub fn components(n: usize, successors: &dyn Fn(usize) -> Vec<usize>) -> Vec<Vec
             }
             frames.pop();
             if let Some(parent) = frames.last() {
-                let p = parent.0;
+                let p = parent.0 as usize;
                 low[p] = low[p].min(low[v]);
             }
             if low[v] == index[v] {
-                let mut component = Vec::new();
+                let first = result.items.len();
                 loop {
                     let w = stack.pop().expect("Tarjan stack underflow");
-                    on_stack[w] = false;
-                    component.push(w);
-                    if w == v {
+                    on_stack[w as usize] = false;
+                    result.items.push(w);
+                    if w as usize == v {
                         break;
                     }
                 }
-                component.reverse();
-                result.push(component);
+                result.items[first..].reverse();
+                result.end_row();
             }
         }
     }
@@ -110,6 +167,6 @@ pub fn components(n: usize, successors: &dyn Fn(usize) -> Vec<usize>) -> Vec<Vec
 }
 
 /// True when the single-member component `u` reads itself.
-pub fn is_self_loop(deps: &[Vec<u32>], u: usize) -> bool {
-    deps[u].contains(&(u as u32))
+pub fn is_self_loop(deps: &Rows, u: usize) -> bool {
+    deps.row(u).contains(&(u as u32))
 }

@@ -10,7 +10,7 @@
 use bgc_parser::Diagnostic;
 
 use super::codes;
-use super::context::{Ctx, Def, StateDraft, StateRef, Unknown, UnknownKind};
+use super::context::{Ctx, Def, Origin, StateDraft, StateRef, Unknown, UnknownKind, state_letter};
 use super::dag::{Dag, FastMap};
 use super::derive::derive;
 use crate::graph::{ElementId, ElementKind};
@@ -22,18 +22,17 @@ pub fn classify(ctx: &mut Ctx<'_>) {
     let graph = ctx.graph;
     for (i, element) in graph.elements.iter().enumerate() {
         let id = ElementId(i as u32);
-        let (kind, suffix) = match element.kind {
-            ElementKind::I => (StateKind::Momentum, "p"),
-            ElementKind::C => (StateKind::Displacement, "q"),
-            ElementKind::De => (StateKind::DetectorEffort, "p"),
-            ElementKind::Df => (StateKind::DetectorFlow, "q"),
+        let kind = match element.kind {
+            ElementKind::I => StateKind::Momentum,
+            ElementKind::C => StateKind::Displacement,
+            ElementKind::De => StateKind::DetectorEffort,
+            ElementKind::Df => StateKind::DetectorFlow,
             _ => continue,
         };
         let Some(&bond) = element.ports.first() else {
             continue;
         };
         let imposes_effort = ctx.assignment.imposes_effort(graph, id, bond);
-        let name = format!("{}.{suffix}", element.name);
         let (integral, derivative) = match kind {
             StateKind::Momentum => (!imposes_effort, Ctx::effort(bond)),
             StateKind::Displacement => (imposes_effort, Ctx::flow(bond)),
@@ -43,20 +42,17 @@ pub fn classify(ctx: &mut Ctx<'_>) {
         ctx.state_of[i] = Some(if integral {
             ctx.states.push(StateDraft {
                 element: id,
-                name,
+                name: format!("{}.{}", element.name, state_letter(element.kind)),
                 kind,
                 derivative,
             });
             StateRef::Integral(ctx.states.len() as u32 - 1)
         } else {
-            let u = ctx.push_unknown(Unknown {
-                kind: UnknownKind::DependentState(id),
-                name,
-                origin: element.name.clone(),
-                def: None,
-                named: false,
-                of_resistor: false,
-            });
+            let u = ctx.push_unknown(Unknown::new(
+                UnknownKind::DependentState(id),
+                Origin::Element(id),
+                false,
+            ));
             StateRef::Dependent(u)
         });
     }
@@ -76,16 +72,8 @@ fn time_derivative_in(
     if let Some(&d) = derivative_of.get(&u) {
         return d;
     }
-    let base = &unknowns[u as usize];
-    let unknown = Unknown {
-        kind: UnknownKind::Derivative(u),
-        name: format!("der({})", base.name),
-        origin: base.origin.clone(),
-        def: None,
-        named: false,
-        of_resistor: false,
-    };
-    unknowns.push(unknown);
+    let origin = unknowns[u as usize].origin;
+    unknowns.push(Unknown::new(UnknownKind::Derivative(u), origin, false));
     let d = (unknowns.len() - 1) as u32;
     derivative_of.insert(u, d);
     d
@@ -122,9 +110,8 @@ fn define_one(ctx: &mut Ctx<'_>, d: u32, u: u32) {
         // An earlier error left it undefined; that error is already reported.
         None => return,
         Some(Def::Implicit(_)) => {
-            let origin = ctx.unknowns[u as usize].origin.clone();
-            let span = element_span(ctx, &origin);
-            let name = ctx.unknowns[u as usize].name.clone();
+            let span = ctx.origin_span(u);
+            let name = ctx.name(u);
             ctx.diags.push(
                 Diagnostic::error(
                     codes::DIFFERENTIAL_NOT_INVERTIBLE,
@@ -152,15 +139,6 @@ fn define_one(ctx: &mut Ctx<'_>, d: u32, u: u32) {
     };
     let value = derive(&mut dag, operand, &mut memo, &mut leaf);
     ctx.dag = dag;
-    let origin = ctx.unknowns[u as usize].origin.clone();
-    ctx.define(d, Def::Explicit(value), &origin);
-}
-
-/// The span of the element named `name` (for messages about derived unknowns).
-pub fn element_span(ctx: &Ctx<'_>, name: &str) -> bgc_parser::Span {
-    ctx.graph
-        .elements
-        .iter()
-        .find(|e| e.name == name)
-        .map_or(ctx.graph.span, |e| e.span)
+    let origin = ctx.unknowns[u as usize].origin;
+    ctx.define(d, Def::Explicit(value), origin);
 }
