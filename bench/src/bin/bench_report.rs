@@ -2,7 +2,8 @@
 //! per bundled model and solver (interpreter), then ns per rhs evaluation and whole
 //! simulation time per backend (interpreter, generated, hand-written) with ratios.
 //!
-//! Run with `cargo run --release -p bgc-bench --bin bench_report`; timings are the
+//! Run with `cargo run --release -p bgc-bench --bin bench_report [backends]` (with
+//! `backends`, only the backend tables); timings are the
 //! minimum and median of 5 runs (the minimum is the least disturbed by other load).
 
 use std::hint::black_box;
@@ -19,7 +20,10 @@ const SOLVERS: [SolverKind; 3] = [
 ];
 
 fn main() {
-    solver_table();
+    // `bench_report backends` skips the (long) solver table.
+    if std::env::args().nth(1).as_deref() != Some("backends") {
+        solver_table();
+    }
     backend_tables();
 }
 

@@ -186,21 +186,22 @@ fn model_struct(p: &mut Printer, sys: &ode::System) {
             sys.name
         ))
     ));
-    p.line(MODEL_STRUCT);
+    p.line(&model_struct_text(
+        sys.params.len(),
+        l.n_derived,
+        sys.relations.len(),
+    ));
     p.line("impl Model {");
     p.line("    pub fn new() -> Model {");
     p.line("        let mut model = Model {");
-    p.line(&format!(
-        "            params: vec![0.0; {}],",
-        sys.params.len()
-    ));
+    p.line(&format!("            params: [0.0; {}],", sys.params.len()));
     p.line(&format!(
         "            overrides: vec![None; {}],",
         sys.params.len()
     ));
-    p.line(&format!("            derived: vec![0.0; {}],", l.n_derived));
+    p.line(&format!("            derived: [0.0; {}],", l.n_derived));
     p.line(&format!(
-        "            modes: vec![0.0; {}],",
+        "            modes: [0.0; {}],",
         sys.relations.len()
     ));
     p.line(
@@ -219,23 +220,30 @@ fn model_struct(p: &mut Printer, sys: &ode::System) {
     p.line(MODEL_METHODS);
 }
 
-const MODEL_STRUCT: &str = "pub struct Model {
-    params: Vec<f64>,
+/// The model's state between calls. Params, hoisted values and modes are arrays of
+/// fixed size inside the struct: constant indices need no bounds checks, and LLVM
+/// knows stores to the caller's output slices cannot change them.
+fn model_struct_text(n_params: usize, n_derived: usize, n_modes: usize) -> String {
+    format!(
+        "pub struct Model {{
+    params: [f64; {n_params}],
     overrides: Vec<Option<f64>>,
-    derived: Vec<f64>,
-    modes: Vec<f64>,
+    derived: [f64; {n_derived}],
+    modes: [f64; {n_modes}],
     newton: Vec<newton::NewtonWork>,
     event_times: Vec<(f64, usize)>,
     scratch: Vec<f64>,
     last_error: Option<String>,
-}
+}}
 
-impl Default for Model {
-    fn default() -> Model {
+impl Default for Model {{
+    fn default() -> Model {{
         Model::new()
-    }
+    }}
+}}
+"
+    )
 }
-";
 
 const MODEL_METHODS: &str = r#"
     /// Set a top-level param by name (as `--param N=V`); params derived from it follow.
@@ -323,6 +331,9 @@ fn setup(p: &mut Printer, sys: &ode::System) {
 fn method(p: &mut Printer, signature: &str, code: &[Instr], out: &str, results: &[Reg]) {
     p.line(&format!("{signature} {{"));
     p.indent += 1;
+    // Slices of known length: one bounds check each instead of one per access.
+    p.line(&format!("let x = &x[..{}];", p.lowered.states.len()));
+    p.line(&format!("let {out} = &mut {out}[..{}];", results.len()));
     p.line("let mut failure: Option<(usize, newton::NewtonFailure)> = None;");
     p.line("{");
     p.indent += 1;
