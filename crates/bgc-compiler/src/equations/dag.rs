@@ -109,7 +109,7 @@ impl Dag {
         Dag {
             nodes: Vec::with_capacity(nodes),
             // About half the nodes are leaves, which the table does not hold.
-            index: InternTable::with_capacity(nodes / 2),
+            index: InternTable::with_capacity(nodes / 2, nodes),
             ..Dag::default()
         }
     }
