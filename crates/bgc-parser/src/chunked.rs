@@ -12,8 +12,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use crate::ast::{Component, File, Item};
 use crate::docs::Docs;
 use crate::lower::{self, Ctx, PieceAst};
+use crate::shapes::{self, ShapeCache};
 use crate::span::{FileId, Span};
-use crate::split::{self, Cut, Piece};
+use crate::split::{self, Cut, Piece, PieceKind};
 
 /// How a file is cut and how many threads parse its pieces.
 #[derive(Clone, Copy, Debug)]
@@ -51,13 +52,24 @@ pub(crate) fn parse(text: &str, file: FileId, docs: &Docs<'_>, plan: Plan) -> Op
     assemble(lowered, file, text.len())
 }
 
-fn lower_one(text: &str, file: FileId, docs: &Docs<'_>, piece: &Piece) -> Option<PieceAst> {
+/// One piece lowered; runs of statements go through the thread's `cache` of shapes.
+fn lower_one(
+    text: &str,
+    file: FileId,
+    docs: &Docs<'_>,
+    piece: &Piece,
+    cache: &mut ShapeCache,
+) -> Option<PieceAst> {
     let ctx = Ctx {
         file,
         docs,
         offset: piece.range.start,
     };
-    lower::lower_piece(piece.kind, &text[piece.range.clone()], &ctx)
+    let piece_text = &text[piece.range.clone()];
+    match piece.kind {
+        PieceKind::Stmts => shapes::lower_stmts(piece_text, &ctx, cache).map(PieceAst::Stmts),
+        kind => lower::lower_piece(kind, piece_text, &ctx),
+    }
 }
 
 /// Every piece lowered, in order. Threads take the next piece from a shared counter,
@@ -70,20 +82,22 @@ fn lower_all(
     threads: usize,
 ) -> Option<Vec<PieceAst>> {
     if threads <= 1 {
+        let mut cache = ShapeCache::default();
         return pieces
             .iter()
-            .map(|piece| lower_one(text, file, docs, piece))
+            .map(|piece| lower_one(text, file, docs, piece, &mut cache))
             .collect();
     }
     let next = AtomicUsize::new(0);
     let work = || {
+        let mut cache = ShapeCache::default();
         let mut done = Vec::new();
         loop {
             let idx = next.fetch_add(1, Ordering::Relaxed);
             let Some(piece) = pieces.get(idx) else {
                 return Some(done);
             };
-            match lower_one(text, file, docs, piece) {
+            match lower_one(text, file, docs, piece, &mut cache) {
                 Some(ast) => done.push((idx, ast)),
                 None => {
                     // No point in going on: the whole file is parsed again.

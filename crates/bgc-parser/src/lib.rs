@@ -4,7 +4,8 @@
 //! comments and strings, nesting depth), the pest grammar (`grammar.pest`, stopping at
 //! the first syntax error), and the lowering of pest's tree to the [`ast`]
 //! (`lower.rs`). A large file is parsed piece by piece instead, cut at statement
-//! boundaries (`split.rs`, `chunked.rs`), with the same result. pest's `Rule` and
+//! boundaries (`split.rs`, `chunked.rs`), each distinct statement shape parsed by
+//! pest once (`shapes.rs`), with the same result. pest's `Rule` and
 //! `Pairs` never leave this crate; only `grammar.rs` and `lower.rs` see them. Diagnostic codes are listed in [`codes`].
 
 // `parse` returns a `Diagnostic` by value, as the shared API fixes; the lowering keeps
@@ -22,6 +23,7 @@ mod grammar;
 mod lower;
 mod printer;
 mod scan;
+mod shapes;
 mod split;
 
 #[cfg(test)]

@@ -4,6 +4,7 @@ mod diagnostics;
 mod expressions;
 mod grammars;
 mod pieces;
+mod shapes;
 mod statements;
 
 use expect_test::Expect;

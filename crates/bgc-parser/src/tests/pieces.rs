@@ -1,8 +1,9 @@
 //! Parsing piece by piece (`split.rs`, `chunked.rs`) gives exactly what parsing the
 //! whole file gives: the same AST with the same spans and docs, or the same
 //! diagnostic. Checked with the finest cut (every statement its own piece, every
-//! component cut), on one and on several threads, over the corpus, the standard
-//! library, the models and seeded mutations of them all.
+//! component cut), on one and on several threads, and with runs of a few statements
+//! (which the shape cache of `shapes.rs` rebuilds in part), over the corpus, the
+//! standard library, the models and seeded mutations of them all.
 
 use super::grammars::{INSERTS, boundary, corpus};
 use super::source;
@@ -11,7 +12,7 @@ use crate::split::{Cut, PieceKind, pieces};
 use crate::{ast, parse_with};
 
 /// Never cut: the whole-file parse.
-const WHOLE: Plan = Plan {
+pub(super) const WHOLE: Plan = Plan {
     cut: Cut {
         min_body: usize::MAX,
         chunk: usize::MAX,
@@ -25,6 +26,17 @@ const FINEST: Plan = Plan {
     cut: Cut {
         min_body: 0,
         chunk: 1,
+    },
+    parallel_from: usize::MAX,
+    max_threads: 1,
+};
+
+/// Every component cut into runs of a few statements, so that the shape cache
+/// (`shapes.rs`) mixes rebuilt statements with pest's within one run.
+const COARSE: Plan = Plan {
+    cut: Cut {
+        min_body: 0,
+        chunk: 120,
     },
     parallel_from: usize::MAX,
     max_threads: 1,
@@ -60,7 +72,7 @@ fn all_texts() -> Vec<String> {
 fn agrees(text: &str) -> (bool, bool) {
     let source = source(text);
     let whole = parse_with(&source, WHOLE);
-    let same = [FINEST, FINEST_THREADED]
+    let same = [FINEST, FINEST_THREADED, COARSE]
         .into_iter()
         .all(|plan| parse_with(&source, plan) == whole);
     (same, whole.is_ok())
