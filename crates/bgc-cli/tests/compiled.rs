@@ -1,21 +1,31 @@
-//! The compiled backend on the real example models: `bgc sim --backend compiled`
-//! gives the interpreter's CSV byte for byte, and every `models/*.bg`, generated into
-//! one Cargo workspace and built with one `cargo build --release`, reproduces the
-//! in-process interpreter's CSV and step, rejection, evaluation and event counts.
+//! The compiled backend against the interpreter: `bgc sim --backend compiled` gives
+//! the interpreter's CSV byte for byte; every `models/*.bg`, generated into one Cargo
+//! workspace and built with one `cargo build --release`, reproduces the in-process
+//! interpreter's CSV and step, rejection, evaluation and event counts; and so do
+//! seeded random bond graphs (tests/src/generator.rs, issue #7), passive and driven,
+//! with capsules, under every solver, set by flags or by an experiment block.
 //!
-//! Both tests print a skip message and pass when `cargo` is not on the PATH. Their
+//! The tests print a skip message and pass when `cargo` is not on the PATH. Their
 //! builds share one cache folder (and so one target folder) inside cargo's target
-//! directory, so `bgc-runtime` is compiled in release once for both.
+//! directory, so `bgc-runtime` is compiled in release once for all of them.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+// bgc-tests depends on bgc-cli, so the generator is included as a file, as the fuzz
+// target does, rather than through a dependency that would close a cycle.
+#[path = "../../../tests/src/generator.rs"]
+#[allow(dead_code)]
+mod generator;
 
 use bgc_cli::args::ModelArgs;
 use bgc_cli::pipeline;
 use bgc_compiler::codegen::{self, RuntimeDep};
 use bgc_compiler::interp::Program;
-use bgc_compiler::ode;
+use bgc_compiler::{MemoryWorld, causality, equations, frontend, ode};
+use bgc_parser::has_errors;
 use bgc_runtime::{Options, SolverKind, Trace, simulate, write_csv};
+use generator::{Draw, Shape};
 
 /// Longest simulated time per model in the all-models test: every model still starts,
 /// crosses its first events and road inputs, but the run stays short in CI.
@@ -102,11 +112,13 @@ fn counts(summary: &str) -> Vec<u64> {
         .collect()
 }
 
-/// One example model, compiled to equations, with the settings both backends run.
+/// One model, compiled to equations, with the settings both backends run: the
+/// interpreter is given `options`, the generated binary `args`.
 struct Case {
     name: String,
     system: ode::System,
     options: Options,
+    args: Vec<String>,
 }
 
 fn example_models() -> Vec<Case> {
@@ -136,6 +148,7 @@ fn example_models() -> Vec<Case> {
             Case {
                 name,
                 system,
+                args: flags(&options),
                 options,
             }
         })
@@ -248,26 +261,40 @@ fn every_example_model_compiled_matches_the_interpreter() {
     let target = cache_dir().join("target");
     build_workspace(&cases, &root, &target);
     for case in &cases {
+        let trace = compare_backends(case, &root, &target);
         let what = &case.name;
-        let out = root.join(format!("{what}.csv"));
-        let binary = target.join("release").join(package(case));
-        let result = Command::new(&binary)
-            .args(flags(&case.options))
-            .arg("-o")
-            .arg(&out)
-            .output()
-            .unwrap();
-        let stderr = String::from_utf8_lossy(&result.stderr);
-        assert!(result.status.success(), "{what}: {stderr}");
-        let (csv_i, trace) = interpreted(case);
         assert!(trace.status.is_ok(), "{what}: {:?}", trace.status);
-        let csv_c = std::fs::read_to_string(&out).unwrap();
-        compare(&csv_i, &csv_c, what);
-        let s = &trace.stats;
-        let expected = [s.steps, s.rejected, s.rhs_evals, s.jacobian_evals, s.events];
-        assert_eq!(counts(&stderr), expected, "{what}: {stderr}");
-        assert!(s.steps > 0, "{what}: no steps taken");
+        assert!(trace.stats.steps > 0, "{what}: no steps taken");
     }
+}
+
+/// Run `case`'s generated binary and the interpreter: the same exit (0, or 3 when the
+/// run stops early), the same CSV and the same counts. Returns the interpreter's trace.
+fn compare_backends(case: &Case, root: &Path, target: &Path) -> Trace {
+    let what = &case.name;
+    let out = root.join(format!("{what}.csv"));
+    let binary = target.join("release").join(package(case));
+    let result = Command::new(&binary)
+        .args(&case.args)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    let (csv_i, trace) = interpreted(case);
+    let expected_code = if trace.status.is_ok() { 0 } else { 3 };
+    assert_eq!(
+        result.status.code(),
+        Some(expected_code),
+        "{what}: interpreter {:?}, binary: {stderr}",
+        trace.status
+    );
+    let csv_c = std::fs::read_to_string(&out).unwrap();
+    compare(&csv_i, &csv_c, what);
+    let s = &trace.stats;
+    let expected = [s.steps, s.rejected, s.rhs_evals, s.jacobian_evals, s.events];
+    assert_eq!(counts(&stderr), expected, "{what}: {stderr}");
+    trace
 }
 
 /// Equal headers and row counts, and every value equal to 1e-12 relative; then, since
@@ -290,5 +317,152 @@ fn compare(csv_i: &str, csv_c: &str, what: &str) {
     assert!(
         csv_i == csv_c,
         "{what}: values agree to 1e-12 but not byte for byte"
+    );
+}
+
+/// Random models drawn for the random-model property: with the example models they
+/// share one release build; 24 keep this test near a minute on a loaded 2-core machine.
+const RANDOM_MODELS: u64 = 24;
+
+/// Of the random models, at least this many must compile (here 2/3 of them), so the
+/// property cannot pass by testing nothing.
+const RANDOM_MUST_COMPILE: usize = 16;
+
+const SOLVERS: [SolverKind; 5] = [
+    SolverKind::Dopri5,
+    SolverKind::Rosenbrock23,
+    SolverKind::Radau5,
+    SolverKind::Rk4,
+    SolverKind::Auto,
+];
+
+/// parse → resolve/flatten → causality → equations on a generated text; `None` when a
+/// stage reports an error (a legitimate rejection, e.g. two flow sources on a
+/// 1-junction).
+fn compile_text(text: &str) -> Option<ode::System> {
+    let mut world = MemoryWorld::new();
+    let main = world.add_file("random.bg", text);
+    let (graph, diags) = frontend::lower(&mut world, main, None);
+    let graph = graph.filter(|_| !has_errors(&diags))?;
+    let (assignment, diags) = causality::assign(&graph);
+    let assignment = assignment.filter(|_| !has_errors(&diags))?;
+    let (system, diags) = equations::generate(&graph, &assignment);
+    system.filter(|_| !has_errors(&diags))
+}
+
+/// Settings for random model `i`, cycling so that every solver meets passive and
+/// driven models, output on a grid and at every step, and two tolerances.
+fn random_options(i: u64) -> Options {
+    let solver = SOLVERS[(i % 5) as usize];
+    let loose = (i / 5).is_multiple_of(2);
+    Options {
+        t_end: 1.0,
+        interval: (!i.is_multiple_of(3)).then_some(0.01),
+        rtol: if loose { 1e-6 } else { 1e-8 },
+        atol: if loose { 1e-9 } else { 1e-11 },
+        // RK4 steps at `max_step`; the others are merely capped by it.
+        max_step: (solver == SolverKind::Rk4 || i % 4 == 1).then_some(0.005),
+        solver,
+        ..Options::default()
+    }
+}
+
+/// `opts` as the model's own `experiment { … }` block, so the binary runs with no
+/// flags and both backends read the settings from the compiled model.
+fn experiment_block(opts: &Options) -> String {
+    let mut block = format!(
+        "experiment {{ stop = {} [s]; solver = \"{}\"; tolerance = {}; atol = {};",
+        opts.t_end,
+        opts.solver.name(),
+        opts.rtol,
+        opts.atol
+    );
+    if let Some(dt) = opts.interval {
+        block.push_str(&format!(" interval = {dt} [s];"));
+    }
+    if let Some(h) = opts.max_step {
+        block.push_str(&format!(" max_step = {h} [s];"));
+    }
+    block + " }"
+}
+
+/// The generated text of random model `i`, its settings in an experiment block for
+/// every other model, and the case when it compiles.
+fn random_case(i: u64, root: &Path) -> Option<Case> {
+    let shape = Shape {
+        passive: i.is_multiple_of(2),
+        max_junctions: 2 + (i % 5) as usize,
+        capsules: i % 6 != 5,
+    };
+    let mut text = generator::model(&mut Draw::from_seed(i), shape).text;
+    let mut options = random_options(i);
+    let in_block = (i / 2).is_multiple_of(2);
+    if in_block {
+        let end = text.trim_end().strip_suffix('}').unwrap().len();
+        text.insert_str(end, &format!("    {}\n", experiment_block(&options)));
+    }
+    let name = format!("random_{i:02}");
+    std::fs::create_dir_all(root).unwrap();
+    std::fs::write(root.join(format!("{name}.bg")), &text).unwrap();
+    let system = compile_text(&text)?;
+    let args = if in_block {
+        // What `bgc sim` would run: the block, read back from the compiled model.
+        options = experiment_options(&system.experiment);
+        assert_eq!(options.solver, random_options(i).solver, "{name}:\n{text}");
+        Vec::new()
+    } else {
+        flags(&options)
+    };
+    Some(Case {
+        name,
+        system,
+        options,
+        args,
+    })
+}
+
+#[test]
+fn random_models_compiled_match_the_interpreter() {
+    if !cargo_available() {
+        println!("skipped: `cargo` is not on the PATH, so generated crates cannot be built");
+        return;
+    }
+    let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("compiled-random");
+    let cases: Vec<Case> = (0..RANDOM_MODELS)
+        .filter_map(|i| random_case(i, &root))
+        .collect();
+    assert!(
+        cases.len() >= RANDOM_MUST_COMPILE,
+        "only {} of {RANDOM_MODELS} random models compile",
+        cases.len()
+    );
+    let with_capsules = cases
+        .iter()
+        .filter(|c| {
+            let text = std::fs::read_to_string(root.join(format!("{}.bg", c.name))).unwrap();
+            text.contains("\ncapsule ")
+        })
+        .count();
+    let with_states = cases.iter().filter(|c| !c.system.states.is_empty()).count();
+    assert!(
+        with_capsules >= 4 && with_states * 3 >= cases.len() * 2,
+        "{with_capsules} compiled models use a capsule, {with_states} have states"
+    );
+    let target = cache_dir().join("target");
+    build_workspace(&cases, &root, &target);
+    let mut finished = 0;
+    for case in &cases {
+        let trace = compare_backends(case, &root, &target);
+        finished += usize::from(trace.status.is_ok());
+    }
+    println!(
+        "{} of {RANDOM_MODELS} random models compiled ({with_capsules} with capsules, \
+         {with_states} with states), {finished} ran to the end; both backends agree on all",
+        cases.len()
+    );
+    assert!(
+        finished * 3 >= cases.len() * 2,
+        "only {finished} of {} random runs reach the end",
+        cases.len()
     );
 }
