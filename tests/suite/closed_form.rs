@@ -323,3 +323,52 @@ fn freq_matches_eq_3_and_eq_4_to_1e_9() {
         }
     }
 }
+
+/// Two inertias on one rigid axle, pushed by 1 N: `right` is in differential causality
+/// and its law f = p + p³ + sin p has no symbolic inverse, so its momentum w is found
+/// by Newton and its rate by implicit differentiation. Closed form: the total momentum
+/// is p_left + w = t (unit force from rest) and the axle speed is v = p_left = φ(w),
+/// so w solves 2w + w³ + sin w = t (bisection here) and v = t − w.
+#[test]
+fn a_dependent_inertia_without_inverse_follows_the_implicit_closed_form() {
+    let text = "model Axle {\n    Se push (e = 1);\n    1 axle;\n    I left (m = 1);\n    I right { f = p + p^3 + sin(p) };\n    push -> axle; axle -> left; axle -> right;\n    output v = left.f;\n    output w = right.p;\n    experiment { stop = 2; interval = 0.25; }\n}\n";
+    let compiled = bgc_tests::compile::compile_text(text);
+    let system = compiled
+        .system
+        .unwrap_or_else(|| panic!("{:?}", compiled.diags));
+    assert_eq!(system.states.len(), 1, "only left.p is a state");
+    let mut program = Program::new(&system, &[]).unwrap();
+    let options = bgc_runtime::Options {
+        t_end: 2.0,
+        interval: Some(0.25),
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..bgc_runtime::Options::default()
+    };
+    let trace = bgc_runtime::simulate(&mut program, &options, &mut |_| {});
+    assert!(trace.status.is_ok(), "{:?}", trace.status);
+    assert_eq!(trace.len(), 9);
+    for row in 0..trace.len() {
+        let t = trace.t[row];
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if 2.0 * mid + mid.powi(3) + mid.sin() < t {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let w = 0.5 * (lo + hi);
+        let [v_sim, w_sim] = [trace.row(row)[0], trace.row(row)[1]];
+        assert!(
+            (w_sim - w).abs() < 1e-8,
+            "w({t}) = {w_sim}, closed form {w}"
+        );
+        assert!(
+            (v_sim - (t - w)).abs() < 1e-8,
+            "v({t}) = {v_sim}, closed form {}",
+            t - w
+        );
+    }
+}

@@ -7,7 +7,7 @@ use super::codes;
 use super::context::{Ctx, Def, Origin, StateRef};
 use super::invert::invert;
 use super::storage::time_derivative;
-use crate::graph::{BondId, Element, ElementId, ElementKind, Expr, Var};
+use crate::graph::{BondId, Element, ElementId, ElementKind, Expr, Law, Var};
 use crate::ode::NodeId;
 
 /// Define every bond variable and signal of the graph.
@@ -132,18 +132,7 @@ fn storage(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, output: Var, sta
             };
             let is_state = |e: &Expr| *e == Expr::State(id);
             let Some(inverse) = invert(&law.rhs, &is_state, given) else {
-                let state_name = if state == Var::P { "p" } else { "q" };
-                ctx.diags.push(
-                    Diagnostic::error(
-                        codes::DIFFERENTIAL_NOT_INVERTIBLE,
-                        law.span,
-                        format!(
-                            "`{}` is in differential causality, but its law cannot be solved for {state_name}",
-                            element.name
-                        ),
-                    )
-                    .with_hint("use a linear or monotone law, or change the graph so that the element gets integral causality"),
-                );
+                dependent_without_inverse(ctx, id, element, law, (u, out, other), state);
                 return;
             };
             let value = ctx.lower(&inverse, &element.name, law.span);
@@ -154,6 +143,69 @@ fn storage(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, output: Var, sta
         }
         None => panic!("storage element `{}` was not classified", element.name),
     }
+}
+
+/// A storage element in differential causality whose law `out = φ(state)` has no
+/// symbolic inverse: the state is the root of `φ(state) − out = 0` (Newton at run
+/// time), and its rate, the conjugate variable, follows by implicit differentiation
+/// (`storage::define_time_derivatives`). Only a law that does not involve the state
+/// at all cannot give it (E008).
+fn dependent_without_inverse(
+    ctx: &mut Ctx<'_>,
+    id: ElementId,
+    element: &Element,
+    law: &Law,
+    (u, out, other): (u32, u32, u32),
+    state: Var,
+) {
+    let state_name = if state == Var::P { "p" } else { "q" };
+    let is_state = |e: &Expr| *e == Expr::State(id);
+    if !mentions(&law.rhs, &is_state) {
+        ctx.diags.push(
+            Diagnostic::error(
+                codes::DIFFERENTIAL_NOT_INVERTIBLE,
+                law.span,
+                format!(
+                    "`{}` is in differential causality, but its law does not depend on {state_name}, so {state_name} cannot follow from it",
+                    element.name
+                ),
+            )
+            .with_hint("make the law depend on the state, or change the graph so that the element gets integral causality"),
+        );
+        return;
+    }
+    let law_value = ctx.lower(&law.rhs, &element.name, law.span);
+    let given_value = ctx.var(out);
+    let residual = ctx.dag.sub(law_value, given_value);
+    ctx.define(u, Def::Implicit(residual), Origin::Element(id));
+    let derivative = time_derivative(ctx, u);
+    let value = ctx.var(derivative);
+    ctx.define(other, Def::Explicit(value), Origin::Element(id));
+    ctx.diags.push(
+        Diagnostic::warning(
+            codes::NUMERIC_INVERSION,
+            law.span,
+            format!(
+                "the law of `{}` cannot be solved for {state_name} symbolically: {state_name} is solved numerically at run time",
+                element.name
+            ),
+        )
+        .with_note(format!(
+            "`{}` is in differential causality; the rate of {state_name} follows by implicit differentiation of its law",
+            element.name
+        ))
+        .with_hint(format!("add the law in the form `{state_name} = …` to avoid the iteration")),
+    );
+}
+
+/// Whether `expr` contains a leaf for which `is_leaf` holds.
+fn mentions(expr: &Expr, is_leaf: &impl Fn(&Expr) -> bool) -> bool {
+    if is_leaf(expr) {
+        return true;
+    }
+    let mut found = false;
+    expr.for_each_child(|child| found = found || mentions(child, is_leaf));
+    found
 }
 
 fn resistor(ctx: &mut Ctx<'_>, id: ElementId, element: &Element) {

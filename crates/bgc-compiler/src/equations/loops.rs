@@ -102,17 +102,22 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &Rows, members: &[u32]) -> Vec<Block>
             ));
         }
     } else {
-        ctx.diags.push(
-            Diagnostic::note(
-                codes::LOOP_NEWTON,
-                span,
+        let (message, why) = if members.len() == 1 {
+            (
+                format!("the implicit equation of {names} is solved by Newton iteration"),
+                "the equation has no symbolic solution for it",
+            )
+        } else {
+            (
                 format!(
                     "algebraic loop of {} variables solved by Newton iteration on {names}",
                     members.len()
                 ),
+                "the loop is not affine in its tearing variables",
             )
-            .with_note("the loop is not affine in its tearing variables"),
-        );
+        };
+        ctx.diags
+            .push(Diagnostic::note(codes::LOOP_NEWTON, span, message).with_note(why));
         blocks.push(Block::Newton {
             tears: tears.clone(),
             residuals,

@@ -7,14 +7,11 @@
 //! right-hand sides, which read the very efforts being defined — an algebraic loop,
 //! affine in the dependent efforts, that `loops` solves (giving the combined inertia).
 
-use bgc_parser::Diagnostic;
-
-use super::codes;
 use super::context::{Ctx, Def, Origin, StateDraft, StateRef, Unknown, UnknownKind, state_letter};
 use super::dag::{Dag, FastMap};
 use super::derive::derive;
 use crate::graph::{ElementId, ElementKind};
-use crate::ode::{Node, StateKind};
+use crate::ode::{Node, NodeId, StateKind};
 
 /// Decide for every storage element and detector whether it holds a state, and
 /// allocate the state (or the dependent-state unknown).
@@ -109,17 +106,8 @@ fn define_one(ctx: &mut Ctx<'_>, d: u32, u: u32) {
         Some(Def::Explicit(node)) => node,
         // An earlier error left it undefined; that error is already reported.
         None => return,
-        Some(Def::Implicit(_)) => {
-            let span = ctx.origin_span(u);
-            let name = ctx.name(u);
-            ctx.diags.push(
-                Diagnostic::error(
-                    codes::DIFFERENTIAL_NOT_INVERTIBLE,
-                    span,
-                    format!("`{name}` is defined implicitly and its time derivative is needed by a storage element in differential causality"),
-                )
-                .with_hint("give the element's law in the form its causality needs"),
-            );
+        Some(Def::Implicit(residual)) => {
+            define_implicit(ctx, d, u, residual);
             return;
         }
     };
@@ -138,6 +126,41 @@ fn define_one(ctx: &mut Ctx<'_>, d: u32, u: u32) {
         _ => dag.zero(),
     };
     let value = derive(&mut dag, operand, &mut memo, &mut leaf);
+    ctx.dag = dag;
+    let origin = ctx.unknowns[u as usize].origin;
+    ctx.define(d, Def::Explicit(value), origin);
+}
+
+/// `u` is defined by `residual(u, …) = 0` (solved by Newton at run time): by the
+/// implicit-function theorem its time derivative is `−(∂r/∂t with u̇ = 0) / (∂r/∂u)`,
+/// where the numerator differentiates every other unknown, state and `t` through time.
+/// This is how a storage element in differential causality whose law has no symbolic
+/// inverse stays an ODE: its state is found by Newton, its rate from this.
+fn define_implicit(ctx: &mut Ctx<'_>, d: u32, u: u32, residual: NodeId) {
+    let mut dag = std::mem::take(&mut ctx.dag);
+    let mut memo = FastMap::default();
+    let mut partial_leaf = |dag: &mut Dag, node: Node| match node {
+        Node::Var(v) if v == u => dag.one(),
+        _ => dag.zero(),
+    };
+    let partial = derive(&mut dag, residual, &mut memo, &mut partial_leaf);
+    let states: Vec<u32> = ctx.states.iter().map(|s| s.derivative).collect();
+    let unknowns = &mut ctx.unknowns;
+    let derivative_of = &mut ctx.derivative_of;
+    let mut memo = FastMap::default();
+    let mut rest_leaf = |dag: &mut Dag, node: Node| match node {
+        Node::Time => dag.one(),
+        Node::State(i) => dag.intern(Node::Var(states[i as usize])),
+        Node::Var(v) if v == u => dag.zero(),
+        Node::Var(v) => {
+            let dv = time_derivative_in(unknowns, derivative_of, v);
+            dag.intern(Node::Var(dv))
+        }
+        _ => dag.zero(),
+    };
+    let rest = derive(&mut dag, residual, &mut memo, &mut rest_leaf);
+    let minus_rest = dag.neg(rest);
+    let value = dag.div(minus_rest, partial);
     ctx.dag = dag;
     let origin = ctx.unknowns[u as usize].origin;
     ctx.define(d, Def::Explicit(value), origin);
