@@ -8,7 +8,7 @@ use bgc_parser::ast::{BondChain, PortRef};
 use super::codes;
 use super::flatten::Flattener;
 use super::names::{did_you_mean, or_list};
-use super::scope::{Direction, Entry, LinkId, PortId, ScopeId};
+use super::scope::{Direction, Entry, LinkId, PortId, RecentNames, ScopeId};
 use crate::graph::{Bond, BondId, End};
 
 /// What one end of a written bond reaches.
@@ -44,7 +44,13 @@ fn spelled(end: &PortRef) -> String {
 }
 
 impl<'a> Flattener<'a> {
-    pub fn connect_chain(&mut self, scope: ScopeId, chain: &'a BondChain, first_link: LinkId) {
+    pub fn connect_chain(
+        &mut self,
+        scope: ScopeId,
+        chain: &'a BondChain,
+        first_link: LinkId,
+        recent: &mut RecentNames<'a>,
+    ) {
         if let Some(name) = &chain.name
             && chain.ends.len() > 2
         {
@@ -66,8 +72,8 @@ impl<'a> Flattener<'a> {
             .as_ref()
             .map(|n| self.scopes[scope].path(&n.name));
         for (i, pair) in chain.ends.windows(2).enumerate() {
-            let from = self.resolve_end(scope, &pair[0], Role::From);
-            let to = self.resolve_end(scope, &pair[1], Role::To);
+            let from = self.resolve_end(scope, &pair[0], Role::From, recent);
+            let to = self.resolve_end(scope, &pair[1], Role::To, recent);
             self.connect(
                 from,
                 to,
@@ -78,10 +84,16 @@ impl<'a> Flattener<'a> {
         }
     }
 
-    fn resolve_end(&mut self, scope: ScopeId, end: &PortRef, role: Role) -> Endpoint {
+    fn resolve_end(
+        &mut self,
+        scope: ScopeId,
+        end: &'a PortRef,
+        role: Role,
+        recent: &mut RecentNames<'a>,
+    ) -> Endpoint {
         let segments = &end.segments;
         let first = &segments[0];
-        let Some(entry) = self.scopes[scope].get(&first.name) else {
+        let Some(entry) = recent.get(&self.scopes[scope], &first.name) else {
             let mut diag = Diagnostic::error(
                 codes::UNKNOWN_NAME,
                 first.span,
@@ -216,7 +228,7 @@ impl<'a> Flattener<'a> {
         match (from, to) {
             (Endpoint::Broken, other) | (other, Endpoint::Broken) => self.mark_bonded(other, span),
             (Endpoint::Element(a), Endpoint::Element(b)) => {
-                self.create_bond(a, b, span, name, vec![link])
+                self.create_bond(a, b, span, name, [link])
             }
             (Endpoint::Own(p), Endpoint::Own(q)) => {
                 self.diags.push(Diagnostic::error(
@@ -371,7 +383,7 @@ impl<'a> Flattener<'a> {
         to: End,
         span: Span,
         name: Option<String>,
-        links: Vec<LinkId>,
+        links: impl IntoIterator<Item = LinkId>,
     ) {
         if from.element == to.element {
             let element = &self.graph.elements[from.element.index()].name;

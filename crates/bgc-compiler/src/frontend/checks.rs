@@ -18,24 +18,26 @@ fn usual_into(kind: ElementKind) -> Option<bool> {
 }
 
 impl Flattener<'_> {
-    /// Check bond counts and fill `Element::ports` from the bonds collected per port.
+    /// Check bond counts and fill `Element::ports` from the bonds collected per port
+    /// (moved, not copied: the per-port lists are not needed afterwards).
     pub fn check_structure(&mut self) {
-        for index in 0..self.graph.elements.len() {
-            let kind = self.graph.elements[index].kind;
-            let bonds = std::mem::take(&mut self.element_bonds[index].by_port);
-            let name = self.graph.elements[index].name.clone();
-            let span = self.graph.elements[index].span;
-            if self
-                .excused
-                .contains(&crate::graph::ElementId(index as u32))
+        let element_bonds = std::mem::take(&mut self.element_bonds);
+        for (index, bonds) in element_bonds.into_iter().enumerate() {
+            let [mut own, port1, port2] = bonds.by_port;
+            let element = &self.graph.elements[index];
+            let (kind, name, span) = (element.kind, &element.name, element.span);
+            if !self.excused.is_empty()
+                && self
+                    .excused
+                    .contains(&crate::graph::ElementId(index as u32))
             {
-                self.graph.elements[index].ports = bonds.iter().flatten().copied().collect();
-                self.element_bonds[index].by_port = bonds;
+                own.extend(port1.iter().chain(&port2).copied());
+                self.graph.elements[index].ports = own;
                 continue;
             }
             let ports: Vec<BondId> = match kind.ports() {
                 None => {
-                    if bonds[0].is_empty() {
+                    if own.is_empty() {
                         self.diags.push(
                             Diagnostic::error(
                                 codes::UNBONDED_JUNCTION,
@@ -45,10 +47,10 @@ impl Flattener<'_> {
                             .with_hint("bond it, or remove it"),
                         );
                     }
-                    bonds[0].clone()
+                    own
                 }
                 Some(1) => {
-                    match bonds[0].len() {
+                    match own.len() {
                         1 => {}
                         0 => self.diags.push(
                             Diagnostic::error(
@@ -56,7 +58,7 @@ impl Flattener<'_> {
                                 span,
                                 format!("`{name}` is not bonded"),
                             )
-                            .with_hint(format!("bond it to a junction: `j -> {}`", short(&name))),
+                            .with_hint(format!("bond it to a junction: `j -> {}`", short(name))),
                         ),
                         n => {
                             let mut diag = Diagnostic::error(
@@ -68,7 +70,7 @@ impl Flattener<'_> {
                                 ),
                             )
                             .with_hint("bond it once, to a junction that joins the others");
-                            for bond in &bonds[0] {
+                            for bond in &own {
                                 diag = diag.with_secondary(
                                     self.graph.bonds[bond.index()].span,
                                     "bonded here",
@@ -77,11 +79,10 @@ impl Flattener<'_> {
                             self.diags.push(diag);
                         }
                     }
-                    bonds[0].clone()
+                    own
                 }
                 Some(_) => {
-                    for port in [1usize, 2] {
-                        let count = bonds[port].len();
+                    for (port, count) in [(1usize, port1.len()), (2, port2.len())] {
                         if count != 1 {
                             let what = if count == 0 {
                                 "not bonded".to_string()
@@ -96,15 +97,16 @@ impl Flattener<'_> {
                                 )
                                 .with_hint(format!(
                                     "bond `{0}.1` once and `{0}.2` once",
-                                    short(&name)
+                                    short(name)
                                 )),
                             );
                         }
                     }
-                    bonds[1].iter().chain(&bonds[2]).copied().collect()
+                    let mut ports = port1;
+                    ports.extend(port2);
+                    ports
                 }
             };
-            self.element_bonds[index].by_port = bonds;
             self.graph.elements[index].ports = ports;
         }
     }

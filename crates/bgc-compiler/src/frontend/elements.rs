@@ -1,8 +1,6 @@
 //! Element declarations: checking each kind's arguments and laws, and normalizing them
 //! into `graph::Element::{laws, modulus, initial}` (a linear argument becomes a law).
 
-use std::collections::HashMap;
-
 use bgc_parser::Diagnostic;
 use bgc_parser::ast;
 
@@ -10,7 +8,7 @@ use super::codes;
 use super::exprs::{Ctx, Limit, POISON};
 use super::flatten::Flattener;
 use super::names::or_list;
-use crate::graph::{BinOp, ElementId, ElementKind, Expr, Law, Var};
+use crate::graph::{BinOp, BondId, ElementId, ElementKind, Expr, Law, Var};
 
 /// The argument names a kind takes.
 pub fn allowed_args(kind: ElementKind) -> &'static [&'static str] {
@@ -57,7 +55,50 @@ fn is_driven(kind: ElementKind) -> bool {
     matches!(kind, Se | Sf | MSe | MSf | MR | MTF | MGY)
 }
 
+/// An element's lowered arguments, one slot per name its kind allows (at most three),
+/// so that a model of a million elements needs no map per element.
+struct Args<'a> {
+    allowed: &'static [&'static str],
+    slots: [Option<(Expr, &'a ast::Arg)>; 3],
+}
+
+impl<'a> Args<'a> {
+    fn new(allowed: &'static [&'static str]) -> Args<'a> {
+        Args {
+            allowed,
+            slots: [None, None, None],
+        }
+    }
+
+    fn slot(&self, name: &str) -> Option<usize> {
+        self.allowed.iter().position(|allowed| *allowed == name)
+    }
+
+    fn get(&self, name: &str) -> Option<&(Expr, &'a ast::Arg)> {
+        self.slot(name).and_then(|i| self.slots[i].as_ref())
+    }
+
+    fn remove(&mut self, name: &str) -> Option<(Expr, &'a ast::Arg)> {
+        self.slot(name).and_then(|i| self.slots[i].take())
+    }
+
+    /// Store an allowed argument (the caller checked `slot`).
+    fn insert(&mut self, slot: usize, value: Expr, arg: &'a ast::Arg) {
+        self.slots[slot] = Some((value, arg));
+    }
+}
+
 impl<'a> Flattener<'a> {
+    /// The bond at an element's port 0 (one-ports and junctions), once
+    /// `check_structure` has filled `Element::ports`.
+    pub fn own_bond(&self, id: ElementId) -> Option<BondId> {
+        let element = &self.graph.elements[id.index()];
+        match element.kind.ports() {
+            Some(2) => None,
+            _ => element.ports.first().copied(),
+        }
+    }
+
     /// Lower every element's arguments and laws (after all bonds exist).
     pub fn lower_elements(&mut self) {
         for index in 0..self.element_decls.len() {
@@ -68,20 +109,16 @@ impl<'a> Flattener<'a> {
 
     fn lower_element(&mut self, id: ElementId, decl: &'a ast::Decl, scope: usize) {
         let kind = self.graph.elements[id.index()].kind;
-        let name = self.graph.elements[id.index()].name.clone();
         let limit = if is_driven(kind) {
             Limit::Any
         } else {
-            Limit::Plain {
-                kind,
-                name: name.clone(),
-            }
+            Limit::Plain { kind, element: id }
         };
         let allowed = allowed_args(kind);
-        let mut args: HashMap<&str, (Expr, &'a ast::Arg)> = HashMap::new();
+        let mut args = Args::new(allowed);
         for arg in &decl.args {
             let arg_name = arg.name.name.as_str();
-            if !allowed.contains(&arg_name) {
+            let Some(slot) = args.slot(arg_name) else {
                 let expected = if allowed.is_empty() {
                     "it takes no arguments".to_string()
                 } else {
@@ -93,7 +130,7 @@ impl<'a> Flattener<'a> {
                     format!("{} has no argument `{arg_name}`; {expected}", kind.as_str()),
                 ));
                 continue;
-            }
+            };
             if let Some((_, first)) = args.get(arg_name) {
                 let first = first.name.span;
                 self.diags.push(
@@ -107,6 +144,7 @@ impl<'a> Flattener<'a> {
                 continue;
             }
             let arg_limit = if arg_name == "p0" || arg_name == "q0" {
+                let name = &self.graph.elements[id.index()].name;
                 Limit::Constant {
                     code: codes::NOT_CONSTANT_INITIAL,
                     what: format!("the initial value `{arg_name}` of `{name}`"),
@@ -116,7 +154,7 @@ impl<'a> Flattener<'a> {
             };
             let mut ctx = Ctx::new(scope, Some(id), arg_limit);
             let value = self.lower_expr(&arg.value, &mut ctx);
-            args.insert(arg_name, (value, arg));
+            args.insert(slot, value, arg);
         }
         let mut laws: Vec<Law> = Vec::new();
         let law_vars = allowed_laws(kind);
@@ -167,11 +205,11 @@ impl<'a> Flattener<'a> {
         id: ElementId,
         kind: ElementKind,
         decl: &'a ast::Decl,
-        mut args: HashMap<&str, (Expr, &'a ast::Arg)>,
+        mut args: Args<'a>,
         mut laws: Vec<Law>,
     ) {
         use ElementKind::*;
-        let own_bond = self.element_bonds[id.index()].by_port[0].first().copied();
+        let own_bond = self.own_bond(id);
         let flow = own_bond.map_or(POISON, Expr::Flow);
         let state = Expr::State(id);
         let initial = args

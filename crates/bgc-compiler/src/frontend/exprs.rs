@@ -28,9 +28,10 @@ pub enum Limit {
         what: String,
     },
     /// The own variables of a plain (unmodulated) element, and nothing else variable.
+    /// The element's name is looked up only for a message.
     Plain {
         kind: ElementKind,
-        name: String,
+        element: ElementId,
     },
 }
 
@@ -138,7 +139,8 @@ impl<'a> Flattener<'a> {
             )
             .with_hint("constants are built from numbers, parameters, `pi` and functions of those"),
             Limit::Plain { .. } if read == Read::OwnVar => return,
-            Limit::Plain { kind, name } => {
+            Limit::Plain { kind, element } => {
+                let name = &self.graph.elements[element.index()].name;
                 let kind_name = kind.as_str();
                 let diag = Diagnostic::error(
                     codes::NEEDS_MODULATED_KIND,

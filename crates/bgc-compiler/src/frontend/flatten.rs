@@ -10,7 +10,7 @@ use bgc_parser::{Diagnostic, Span};
 use super::codes;
 use super::imports::{ItemRef, Modules};
 use super::names::{did_you_mean, or_list};
-use super::scope::{ElementBonds, Entry, Link, NameMap, PortSlot, Scope, ScopeId};
+use super::scope::{ElementBonds, Entry, Link, NameMap, PortSlot, RecentNames, Scope, ScopeId};
 use crate::graph::{
     BondGraph, Element, ElementKind, Expr, Instance, InstanceId, Param, ParamId, Signal, SignalId,
     SignalKind,
@@ -138,12 +138,13 @@ impl<'a> Flattener<'a> {
         call: Option<Call<'a>>,
     ) -> ScopeId {
         let scope = self.scopes.len();
+        let names = self.reserve_for(component);
         self.scopes.push(Scope {
             prefix,
             module,
             component,
             instance,
-            names: NameMap::default(),
+            names: NameMap::with_capacity_and_hasher(names, Default::default()),
             ports: Vec::new(),
         });
         let mut args = self.instance_args(call);
@@ -234,14 +235,43 @@ impl<'a> Flattener<'a> {
         if call.is_some() {
             self.report_unknown_args(&args, component);
         }
+        let mut recent = RecentNames::default();
         for (chain, first_link) in chains {
-            self.connect_chain(scope, chain, first_link);
+            self.connect_chain(scope, chain, first_link, &mut recent);
         }
         self.check_own_ports(scope);
         for child in children {
             self.check_child_ports(child);
         }
         scope
+    }
+
+    /// Reserve room for the component's own elements and links, so that a model of
+    /// 10^5 cells does not copy its tables over and over while growing them; returns
+    /// how many names its scope will hold.
+    fn reserve_for(&mut self, component: &ast::Component) -> usize {
+        let (mut names, mut elements, mut links) = (0, 0, 0);
+        for stmt in &component.body {
+            match stmt {
+                Stmt::Decl(_) => {
+                    names += 1;
+                    elements += 1;
+                }
+                Stmt::Bonds(chain) => {
+                    names += usize::from(chain.name.is_some());
+                    links += chain.ends.len().saturating_sub(1);
+                }
+                Stmt::Port { names: ports, .. } => names += ports.len(),
+                Stmt::Param { .. } | Stmt::Input { .. } | Stmt::Output { .. } => names += 1,
+                Stmt::Experiment { .. } => {}
+            }
+        }
+        self.graph.elements.reserve(elements);
+        self.element_bonds.reserve(elements);
+        self.element_decls.reserve(elements);
+        self.links.reserve(links);
+        self.graph.bonds.reserve(links);
+        names
     }
 
     fn add_signal(
@@ -264,22 +294,24 @@ impl<'a> Flattener<'a> {
     }
 
     /// Enter `name` into the scope's namespace; a clash is reported at the second one.
+    /// One hash per name (the entry API): a large model declares hundreds of thousands.
     pub fn declare(&mut self, scope: ScopeId, name: &'a ast::Ident, entry: Entry) {
-        let names = &mut self.scopes[scope].names;
-        if let Some((_, first)) = names.get(name.name.as_str()) {
-            let first = *first;
-            self.diags.push(
-                Diagnostic::error(
-                    codes::DUPLICATE_NAME,
-                    name.span,
-                    format!("`{}` is declared more than once", name.name),
-                )
-                .with_secondary(first, "first declared here")
-                .with_note("elements, junctions, named bonds, ports, params, inputs and outputs share one namespace"),
-            );
-            return;
-        }
-        names.insert(&name.name, (entry, name.span));
+        let first = match self.scopes[scope].names.entry(&name.name) {
+            std::collections::hash_map::Entry::Vacant(vacant) => {
+                vacant.insert((entry, name.span));
+                return;
+            }
+            std::collections::hash_map::Entry::Occupied(occupied) => occupied.get().1,
+        };
+        self.diags.push(
+            Diagnostic::error(
+                codes::DUPLICATE_NAME,
+                name.span,
+                format!("`{}` is declared more than once", name.name),
+            )
+            .with_secondary(first, "first declared here")
+            .with_note("elements, junctions, named bonds, ports, params, inputs and outputs share one namespace"),
+        );
     }
 
     fn declare_ports(&mut self, scope: ScopeId, names: &'a [ast::Ident], span: Span) {

@@ -118,13 +118,50 @@ impl Scope<'_> {
         self.names.get(name).map(|(entry, _)| *entry)
     }
 
+    /// `prefix` + `name`, built directly: every element of a large model needs one.
     pub fn path(&self, name: &str) -> String {
-        format!("{}{name}", self.prefix)
+        let mut path = String::with_capacity(self.prefix.len() + name.len());
+        path.push_str(&self.prefix);
+        path.push_str(name);
+        path
     }
 
     /// Every local name, for "did you mean" hints.
     pub fn name_list(&self) -> impl Iterator<Item = &str> {
         self.names.keys().copied()
+    }
+}
+
+/// The last few names a scope's bonds resolved. A bond chain names each junction
+/// several times in a row (`a -> s -> v; v -> m; s -> r;`), and in a model of 10^5
+/// cells every map lookup is a cache miss; these few slots stay in cache.
+#[derive(Debug)]
+pub struct RecentNames<'a> {
+    slots: [(&'a str, Entry); 8],
+    next: usize,
+}
+
+impl Default for RecentNames<'_> {
+    fn default() -> Self {
+        // No name is empty, so the blank slots never match.
+        RecentNames {
+            slots: [("", Entry::Broken); 8],
+            next: 0,
+        }
+    }
+}
+
+impl<'a> RecentNames<'a> {
+    /// `name` in `scope`, through the recent slots; they must belong to `scope`
+    /// (callers start a fresh `RecentNames` per scope).
+    pub fn get(&mut self, scope: &Scope<'_>, name: &'a str) -> Option<Entry> {
+        if let Some((_, entry)) = self.slots.iter().find(|(known, _)| *known == name) {
+            return Some(*entry);
+        }
+        let entry = scope.get(name)?;
+        self.slots[self.next] = (name, entry);
+        self.next = (self.next + 1) % self.slots.len();
+        Some(entry)
     }
 }
 

@@ -201,7 +201,7 @@ impl<'a> Flattener<'a> {
         } else {
             format!("{}.{}", short(&name), var_str(var))
         };
-        let first_bond: Option<BondId> = self.element_bonds[id.index()].by_port[0].first().copied();
+        let first_bond: Option<BondId> = self.own_bond(id);
         use ElementKind::*;
         let expr = match (kind, var) {
             (TF | GY | MTF | MGY, Var::E | Var::F) => {
