@@ -7,7 +7,7 @@
 //! which sets `cfg(big_chains)`: rustc needs many minutes for them even unoptimised,
 //! and `cargo clippy --workspace` builds this crate.
 
-#[path = "src/chain_text.rs"]
+#[path = "../tests/src/chain.rs"]
 mod chain_text;
 
 use std::fmt::Write as _;

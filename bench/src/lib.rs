@@ -7,6 +7,7 @@
 //! The timings themselves are in `benches/` (divan) and `src/bin/bench_report.rs`
 //! (solver statistics); BENCHMARKS.md at the workspace root records them.
 
+#[path = "../../tests/src/chain.rs"]
 mod chain_text;
 pub mod generated;
 pub mod hand;

@@ -133,10 +133,3 @@ fn chain_equilibrium_is_a_fixed_point_of_every_backend() {
         assert_eq!(y, vec![-0.01, 0.0]);
     }
 }
-
-#[test]
-fn chain_text_is_the_test_suites_chain() {
-    for n in [1, 2, 10, 137] {
-        assert_eq!(crate::chain_model(n), bgc_tests::chain_model(n));
-    }
-}

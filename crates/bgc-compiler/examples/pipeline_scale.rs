@@ -8,36 +8,17 @@
 //! parsed on several threads, so the CPU time of all threads (`/proc/self/stat`, 10 ms
 //! ticks) is shown too.
 
-use std::fmt::Write as _;
 use std::time::{Duration, Instant};
 
 use bgc_compiler::MemoryWorld;
 use bgc_parser::{FileId, Source};
 
-/// The same text as `bgc_tests::chain_model(n)` (6n+2 elements, 6n+1 bonds); copied
-/// because the tests crate depends on this one.
-fn chain_model(n: usize) -> String {
-    let mut s = String::with_capacity(200 * n + 200);
-    s.push_str(
-        "model Chain {\n    param m = 1 [kg];\n    param k = 100 [N/m];\n    param c = 0.5 [N*s/m];\n",
-    );
-    s.push_str("    Sf ground (f = 0);\n    Se push (e = 1 [N]);\n");
-    for i in 1..=n {
-        let prev = if i == 1 {
-            "ground".to_string()
-        } else {
-            format!("v{}", i - 1)
-        };
-        let _ = writeln!(
-            s,
-            "    1 v{i}; I m{i} (m = m); 0 s{i}; 1 r{i}; C k{i} (k = k); R c{i} (r = c);\n    {prev} -> s{i} -> v{i}; v{i} -> m{i}; s{i} -> r{i}; r{i} -> k{i}; r{i} -> c{i};"
-        );
-    }
-    let _ = writeln!(s, "    push -> v{n};");
-    let _ = writeln!(s, "    output x_end = k{n}.q;\n    output v_end = m{n}.f;");
-    s.push_str("    experiment { stop = 1 [s]; }\n}\n");
-    s
-}
+/// The chain's text (`bgc_tests::chain_model`; the tests crate depends on this one, so
+/// the file is included rather than the crate).
+#[path = "../../../tests/src/chain.rs"]
+mod chain;
+
+use chain::chain_model;
 
 /// CPU time of this thread so far, when the kernel tells it.
 fn thread_cpu() -> Option<Duration> {

@@ -1,11 +1,16 @@
-//! The N-cell mass–spring–damper chain as `.bg` text, shared by the build script (which
-//! generates Rust for it) and the library. It must stay equal to
-//! `bgc_tests::chain_model`, which a unit test checks.
+//! The N-cell mass–spring–damper chain as `.bg` text: the one definition shared by the
+//! integration tests (re-exported as `bgc_tests::chain_model`), the benchmark harness
+//! and its build script, and the compiler's `pipeline_scale` example, which include
+//! this file by `#[path]` because they cannot depend on the tests crate.
 
 use std::fmt::Write as _;
 
 /// A `.bg` model of `n` mass–spring–damper cells in a chain, fixed to the ground at
-/// one end and pushed by a constant 1 N force at the other: `2n` states.
+/// one end and pushed by a constant force at the other: `2n` states.
+///
+/// Cell `i` is a mass on 1-junction `v{i}`, joined to the previous velocity node by a
+/// 0-junction `s{i}` whose relative-velocity 1-junction `r{i}` carries a spring and a
+/// damper in parallel.
 pub fn chain_model(n: usize) -> String {
     let mut s = String::with_capacity(200 * n + 200);
     s.push_str("model Chain {\n    param m = 1 [kg];\n    param k = 100 [N/m];\n    param c = 0.5 [N*s/m];\n");
