@@ -5,6 +5,7 @@ mod determinism;
 mod examples;
 mod faults;
 mod fuzz_regressions;
+mod graphviz;
 mod interrupt;
 mod malformed;
 mod props;
