@@ -8,6 +8,7 @@ pub fn seeded(seed: u64) -> fastrand::Rng {
 
 mod chain;
 pub mod compile;
+pub mod fuzz_bodies;
 pub mod generator;
 
 pub use chain::chain_model;

@@ -5,6 +5,7 @@ mod determinism;
 mod examples;
 mod faults;
 mod fuzz_regressions;
+mod fuzz_smoke;
 mod graphviz;
 mod interrupt;
 mod malformed;
