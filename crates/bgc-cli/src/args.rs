@@ -15,6 +15,24 @@ pub struct Cli {
     pub command: Command,
 }
 
+impl Cli {
+    /// `-o -` means standard output (the Unix convention), the same as no `-o`; without
+    /// this a file named `-` would appear.
+    pub fn with_dash_as_stdout(mut self) -> Cli {
+        let out = match &mut self.command {
+            Command::Compile(args) => &mut args.out,
+            Command::Sim(args) => &mut args.out,
+            Command::Freq(args) => &mut args.out,
+            Command::Sweep(args) => &mut args.out,
+            Command::Check(_) | Command::Doc(_) | Command::Plot(_) => return self,
+        };
+        if out.as_deref() == Some(std::path::Path::new("-")) {
+            *out = None;
+        }
+        self
+    }
+}
+
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Parse, resolve, flatten and assign causality; print diagnostics only.
@@ -63,7 +81,7 @@ pub struct CompileArgs {
     pub model: ModelArgs,
     #[arg(long, value_enum, default_value = "equations")]
     pub emit: Emit,
-    /// Output file (for `--emit rust`: the crate's folder). Default: stdout.
+    /// Output file (for `--emit rust`: the crate's folder). Default (or `-`): stdout.
     #[arg(short = 'o', long = "output", value_name = "PATH")]
     pub out: Option<PathBuf>,
 }
@@ -108,7 +126,7 @@ pub struct SimArgs {
     /// Override a parameter: `--param ms=300` (repeatable).
     #[arg(long = "param", value_name = "N=V", value_parser = parse_override)]
     pub params: Vec<(String, f64)>,
-    /// Output file, CSV or (`.json`) JSON. Default: CSV on stdout.
+    /// Output file, CSV or (`.json`) JSON. Default (or `-`): CSV on stdout.
     #[arg(short = 'o', long = "output", value_name = "OUT")]
     pub out: Option<PathBuf>,
     /// Plot the outputs (PNG or SVG by extension; default `<stem>.png`).
@@ -139,7 +157,7 @@ pub struct FreqArgs {
     pub points: usize,
     #[arg(long = "param", value_name = "N=V", value_parser = parse_override)]
     pub params: Vec<(String, f64)>,
-    /// Output CSV `w,magnitude,phase_deg`. Default: stdout. (Only `-o`: `--output`
+    /// Output CSV `w,magnitude,phase_deg`. Default (or `-`): stdout. (Only `-o`: `--output`
     /// names the response here.)
     #[arg(short = 'o', value_name = "OUT")]
     pub out: Option<PathBuf>,

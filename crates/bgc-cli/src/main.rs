@@ -10,7 +10,7 @@ use clap::Parser;
 
 fn main() -> ExitCode {
     // clap prints its own usage errors and exits with code 2.
-    let cli = Cli::parse();
+    let cli = Cli::parse().with_dash_as_stdout();
     let outcome = match &cli.command {
         Command::Check(args) => commands::check::run(args),
         Command::Compile(args) => commands::compile::run(args),

@@ -96,6 +96,31 @@ fn sim_writes_csv_matching_the_closed_form() {
 }
 
 #[test]
+fn dash_as_output_means_stdout_for_every_command() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    let sim = bgc(tmp.path(), &["sim", "rc.bg", "-o", "-"]);
+    assert_eq!(sim.status.code(), Some(0), "{}", stderr(&sim));
+    let data = rows(&stdout(&sim));
+    assert_eq!(data.len(), 11);
+    assert!(
+        (data[10][1] - 2.0 * (-2.0f64).exp()).abs() < 1e-6,
+        "{:?}",
+        data[10]
+    );
+    let compile = bgc(tmp.path(), &["compile", "rc.bg", "-o", "-"]);
+    assert_eq!(compile.status.code(), Some(0), "{}", stderr(&compile));
+    assert!(stdout(&compile).contains("cap.q"), "{}", stdout(&compile));
+    let sweep = bgc(
+        tmp.path(),
+        &["sweep", "rc.bg", "--param", "r=1,2", "-o", "-"],
+    );
+    assert_eq!(sweep.status.code(), Some(0), "{}", stderr(&sweep));
+    assert!(stdout(&sweep).starts_with("r,"), "{}", stdout(&sweep));
+    assert!(!tmp.path().join("-").exists(), "no file named -");
+}
+
+#[test]
 fn sim_param_override_and_json_output() {
     let tmp = tempfile::tempdir().unwrap();
     write(tmp.path(), "rc.bg", RC);
