@@ -8,7 +8,7 @@ use bgc_parser::ast::{BondChain, PortRef};
 use super::codes;
 use super::flatten::Flattener;
 use super::names::{did_you_mean, or_list};
-use super::scope::{Direction, Entry, LinkId, PortId, RecentNames, ScopeId};
+use super::scope::{Direction, Entry, LinkId, PortId, ScopeId};
 use crate::graph::{Bond, BondId, End};
 
 /// What one end of a written bond reaches.
@@ -49,7 +49,7 @@ impl<'a> Flattener<'a> {
         scope: ScopeId,
         chain: &'a BondChain,
         first_link: LinkId,
-        recent: &mut RecentNames<'a>,
+        early: &[Option<Entry>],
     ) {
         if let Some(name) = &chain.name
             && chain.ends.len() > 2
@@ -72,8 +72,8 @@ impl<'a> Flattener<'a> {
             .as_ref()
             .map(|n| self.scopes[scope].path(&n.name));
         for (i, pair) in chain.ends.windows(2).enumerate() {
-            let from = self.resolve_end(scope, &pair[0], Role::From, recent);
-            let to = self.resolve_end(scope, &pair[1], Role::To, recent);
+            let from = self.resolve_end(scope, &pair[0], Role::From, early[i]);
+            let to = self.resolve_end(scope, &pair[1], Role::To, early[i + 1]);
             self.connect(
                 from,
                 to,
@@ -89,11 +89,11 @@ impl<'a> Flattener<'a> {
         scope: ScopeId,
         end: &'a PortRef,
         role: Role,
-        recent: &mut RecentNames<'a>,
+        early: Option<Entry>,
     ) -> Endpoint {
         let segments = &end.segments;
         let first = &segments[0];
-        let Some(entry) = recent.get(&self.scopes[scope], &first.name) else {
+        let Some(entry) = early.or_else(|| self.scopes[scope].get(&first.name)) else {
             let mut diag = Diagnostic::error(
                 codes::UNKNOWN_NAME,
                 first.span,
@@ -351,6 +351,11 @@ impl<'a> Flattener<'a> {
         slot.outside_bond = Some(span);
         let actual = slot.direction?;
         if actual != direction {
+            if let Some(inner) = slot.inner {
+                // The merged bond is not made, so the inner element's count would
+                // only repeat this error.
+                self.excused.insert(inner.element);
+            }
             let (what, path) = match actual {
                 Direction::Enter => ("enters", slot.path.clone()),
                 Direction::Leave => ("leaves", slot.path.clone()),

@@ -10,7 +10,8 @@ use bgc_parser::{Diagnostic, Span};
 use super::codes;
 use super::imports::{ItemRef, Modules};
 use super::names::{did_you_mean, or_list};
-use super::scope::{ElementBonds, Entry, Link, NameMap, PortSlot, RecentNames, Scope, ScopeId};
+use super::scope::{ElementBonds, Entry, Link, NameMap, PortSlot, Scope, ScopeId};
+use super::size::{CapsuleRef, MAX_ELEMENTS, Sizes};
 use crate::graph::{
     BondGraph, Element, ElementKind, Expr, Instance, InstanceId, Param, ParamId, Signal, SignalId,
     SignalKind,
@@ -65,6 +66,10 @@ pub struct Flattener<'a> {
     pub recursive_fns: HashSet<(usize, usize)>,
     /// Capsules on the current instantiation path (module, item index).
     active: Vec<(usize, usize)>,
+    /// Predicted element counts per capsule.
+    sizes: Sizes,
+    /// An instance was refused for crossing [`MAX_ELEMENTS`] (reported once).
+    refused_large: bool,
 }
 
 /// The built-in kind spelled `name`, if it is one.
@@ -123,6 +128,8 @@ impl<'a> Flattener<'a> {
             recursive_fns: HashSet::new(),
             excused: HashSet::new(),
             active: Vec::new(),
+            sizes: Sizes::default(),
+            refused_large: false,
         }
     }
 
@@ -138,7 +145,7 @@ impl<'a> Flattener<'a> {
         call: Option<Call<'a>>,
     ) -> ScopeId {
         let scope = self.scopes.len();
-        let names = self.reserve_for(component);
+        let (names, ends) = self.reserve_for(component);
         self.scopes.push(Scope {
             prefix,
             module,
@@ -150,6 +157,11 @@ impl<'a> Flattener<'a> {
         let mut args = self.instance_args(call);
         let mut children = Vec::new();
         let mut chains = Vec::new();
+        // The entry each bond end's first name has when its statement is read: the
+        // names a bond joins are mostly declared just before it, so their table slots
+        // are still in cache then, and not after the whole body (a miss each in a
+        // model of 10^5 cells). `None` is looked up again once every name exists.
+        let mut early: Vec<Option<Entry>> = Vec::with_capacity(ends);
         for stmt in &component.body {
             match stmt {
                 Stmt::Port { names, span, .. } => self.declare_ports(scope, names, *span),
@@ -228,16 +240,24 @@ impl<'a> Flattener<'a> {
                     if let Some(name) = &chain.name {
                         self.declare(scope, name, Entry::Bond(first_link));
                     }
-                    chains.push((chain, first_link));
+                    let first_end = early.len();
+                    let names = &self.scopes[scope];
+                    early.extend(
+                        chain
+                            .ends
+                            .iter()
+                            .map(|end| names.get(&end.segments[0].name)),
+                    );
+                    chains.push((chain, first_link, first_end));
                 }
             }
         }
         if call.is_some() {
             self.report_unknown_args(&args, component);
         }
-        let mut recent = RecentNames::default();
-        for (chain, first_link) in chains {
-            self.connect_chain(scope, chain, first_link, &mut recent);
+        for (chain, first_link, first_end) in chains {
+            let early = &early[first_end..first_end + chain.ends.len()];
+            self.connect_chain(scope, chain, first_link, early);
         }
         self.check_own_ports(scope);
         for child in children {
@@ -248,9 +268,9 @@ impl<'a> Flattener<'a> {
 
     /// Reserve room for the component's own elements and links, so that a model of
     /// 10^5 cells does not copy its tables over and over while growing them; returns
-    /// how many names its scope will hold.
-    fn reserve_for(&mut self, component: &ast::Component) -> usize {
-        let (mut names, mut elements, mut links) = (0, 0, 0);
+    /// how many names its scope will hold and how many bond ends it writes.
+    fn reserve_for(&mut self, component: &ast::Component) -> (usize, usize) {
+        let (mut names, mut elements, mut links, mut ends) = (0, 0, 0, 0);
         for stmt in &component.body {
             match stmt {
                 Stmt::Decl(_) => {
@@ -260,6 +280,7 @@ impl<'a> Flattener<'a> {
                 Stmt::Bonds(chain) => {
                     names += usize::from(chain.name.is_some());
                     links += chain.ends.len().saturating_sub(1);
+                    ends += chain.ends.len();
                 }
                 Stmt::Port { names: ports, .. } => names += ports.len(),
                 Stmt::Param { .. } | Stmt::Input { .. } | Stmt::Output { .. } => names += 1,
@@ -271,7 +292,7 @@ impl<'a> Flattener<'a> {
         self.element_decls.reserve(elements);
         self.links.reserve(links);
         self.graph.bonds.reserve(links);
-        names
+        (names, ends)
     }
 
     fn add_signal(
@@ -293,13 +314,14 @@ impl<'a> Flattener<'a> {
         id
     }
 
-    /// Enter `name` into the scope's namespace; a clash is reported at the second one.
+    /// Enter `name` into the scope's namespace; a clash is reported at the second one,
+    /// and `false` says the declaration is unreachable by name.
     /// One hash per name (the entry API): a large model declares hundreds of thousands.
-    pub fn declare(&mut self, scope: ScopeId, name: &'a ast::Ident, entry: Entry) {
+    pub fn declare(&mut self, scope: ScopeId, name: &'a ast::Ident, entry: Entry) -> bool {
         let first = match self.scopes[scope].names.entry(&name.name) {
             std::collections::hash_map::Entry::Vacant(vacant) => {
                 vacant.insert((entry, name.span));
-                return;
+                return true;
             }
             std::collections::hash_map::Entry::Occupied(occupied) => occupied.get().1,
         };
@@ -312,6 +334,7 @@ impl<'a> Flattener<'a> {
             .with_secondary(first, "first declared here")
             .with_note("elements, junctions, named bonds, ports, params, inputs and outputs share one namespace"),
         );
+        false
     }
 
     fn declare_ports(&mut self, scope: ScopeId, names: &'a [ast::Ident], span: Span) {
@@ -320,6 +343,10 @@ impl<'a> Flattener<'a> {
                 Diagnostic::error(codes::PORT_IN_MODEL, span, "a model has no power ports")
                     .with_hint("declare it as a `capsule` to give it ports"),
             );
+            // Declared as broken, so bonds to them stay silent instead of "unknown name".
+            for name in names {
+                self.declare(scope, name, Entry::Broken);
+            }
             return;
         }
         for name in names {
@@ -333,8 +360,11 @@ impl<'a> Flattener<'a> {
                 links: Vec::new(),
                 outside_bond: None,
             });
-            self.scopes[scope].ports.push(id);
-            self.declare(scope, name, Entry::Port(id));
+            // A repeated port cannot be bonded by name: leaving it off the list keeps
+            // "no inside bond" from repeating the clash.
+            if self.declare(scope, name, Entry::Port(id)) {
+                self.scopes[scope].ports.push(id);
+            }
         }
     }
 
@@ -484,14 +514,31 @@ impl<'a> Flattener<'a> {
             });
             self.element_bonds.push(ElementBonds::default());
             self.element_decls.push((decl, scope));
-            self.declare(scope, &decl.name, Entry::Element(id));
+            if !self.declare(scope, &decl.name, Entry::Element(id)) {
+                // No bond can name it: its bond count would only repeat the clash.
+                self.excused.insert(id);
+            }
             return None;
         }
         let entry = self.expand_instance(scope, decl);
-        self.declare(scope, &decl.name, entry);
+        let reachable = self.declare(scope, &decl.name, entry);
         match entry {
-            Entry::Instance(child) => Some(child),
+            Entry::Instance(child) if reachable => Some(child),
+            Entry::Instance(child) => {
+                self.excuse_ports(child);
+                None
+            }
             _ => None,
+        }
+    }
+
+    /// The elements inside `child`'s ports lose their outside bond with the port (it
+    /// was reported): their bond counts are not checked.
+    fn excuse_ports(&mut self, child: ScopeId) {
+        for &port in &self.scopes[child].ports {
+            if let Some(inner) = self.ports[port].inner {
+                self.excused.insert(inner.element);
+            }
         }
     }
 
@@ -578,6 +625,9 @@ impl<'a> Flattener<'a> {
             ));
             return Entry::Broken;
         }
+        if self.too_large(scope, decl, (cmodule, index)) {
+            return Entry::Broken;
+        }
         if let Some(law) = decl.laws.first() {
             self.diags.push(Diagnostic::error(
                 codes::INVALID_LAW,
@@ -611,6 +661,52 @@ impl<'a> Flattener<'a> {
         Entry::Instance(child)
     }
 
+    /// Would this instance take the model past [`MAX_ELEMENTS`]? The first one that
+    /// does is reported (R043); later ones are refused silently, since each would
+    /// repeat the same message.
+    fn too_large(&mut self, scope: ScopeId, decl: &ast::Decl, capsule: CapsuleRef) -> bool {
+        let size = self.sizes.of(self.modules, capsule);
+        let before = self.graph.elements.len() as u64;
+        if before.saturating_add(size) <= MAX_ELEMENTS {
+            return false;
+        }
+        if self.refused_large {
+            return true;
+        }
+        self.refused_large = true;
+        let name = |c: CapsuleRef| self.modules.component(c.0, c.1).name.name.as_str();
+        let mut path = format!("`{}`", name(capsule));
+        let bulk = self.sizes.bulk_path(self.modules, capsule);
+        for (i, (child, n)) in bulk.iter().enumerate() {
+            // A tree 40 levels deep is read well enough from its ends.
+            if i == 4 && bulk.len() > 6 {
+                path.push_str(" → …");
+            }
+            if i >= 4 && i + 2 < bulk.len() {
+                continue;
+            }
+            path.push_str(&format!(" → {n} × `{}`", name(*child)));
+        }
+        let instance = self.scopes[scope].path(&decl.name.name);
+        let mut diag = Diagnostic::error(
+            codes::MODEL_TOO_LARGE,
+            decl.name.span,
+            format!(
+                "instance `{instance}` would flatten to {size} elements, taking the model past the cap of {MAX_ELEMENTS}"
+            ),
+        )
+        .with_note(format!(
+            "capsule path of the bulk of its {size} elements: {path}"
+        ));
+        if before > 0 {
+            diag = diag.with_note(format!("the model holds {before} elements before it"));
+        }
+        self.diags.push(diag.with_hint(
+            "each instance copies its capsule's elements; check for a capsule that holds several instances of the one below it",
+        ));
+        true
+    }
+
     /// Every port of a capsule has exactly one inside bond.
     fn check_own_ports(&mut self, scope: ScopeId) {
         for &port in &self.scopes[scope].ports {
@@ -641,6 +737,9 @@ impl<'a> Flattener<'a> {
         for &port in &self.scopes[child].ports {
             let slot = &self.ports[port];
             if slot.outside_bond.is_none() && slot.direction.is_some() {
+                if let Some(inner) = slot.inner {
+                    self.excused.insert(inner.element);
+                }
                 let spelling = match slot.direction {
                     Some(super::scope::Direction::Enter) => format!("x -> {}", slot.path),
                     _ => format!("{} -> x", slot.path),

@@ -23,6 +23,7 @@ mod params;
 mod print;
 mod scope;
 mod signals;
+mod size;
 mod units;
 
 #[cfg(test)]

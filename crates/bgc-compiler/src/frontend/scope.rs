@@ -132,39 +132,6 @@ impl Scope<'_> {
     }
 }
 
-/// The last few names a scope's bonds resolved. A bond chain names each junction
-/// several times in a row (`a -> s -> v; v -> m; s -> r;`), and in a model of 10^5
-/// cells every map lookup is a cache miss; these few slots stay in cache.
-#[derive(Debug)]
-pub struct RecentNames<'a> {
-    slots: [(&'a str, Entry); 8],
-    next: usize,
-}
-
-impl Default for RecentNames<'_> {
-    fn default() -> Self {
-        // No name is empty, so the blank slots never match.
-        RecentNames {
-            slots: [("", Entry::Broken); 8],
-            next: 0,
-        }
-    }
-}
-
-impl<'a> RecentNames<'a> {
-    /// `name` in `scope`, through the recent slots; they must belong to `scope`
-    /// (callers start a fresh `RecentNames` per scope).
-    pub fn get(&mut self, scope: &Scope<'_>, name: &'a str) -> Option<Entry> {
-        if let Some((_, entry)) = self.slots.iter().find(|(known, _)| *known == name) {
-            return Some(*entry);
-        }
-        let entry = scope.get(name)?;
-        self.slots[self.next] = (name, entry);
-        self.next = (self.next + 1) % self.slots.len();
-        Some(entry)
-    }
-}
-
 /// A bond as written (`a -> b`, one segment of a chain), and the flat bond it became.
 #[derive(Debug)]
 pub struct Link {

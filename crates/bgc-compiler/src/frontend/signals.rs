@@ -42,6 +42,7 @@ impl<'a> Flattener<'a> {
             if let Some(own) = ctx.own
                 && let Some(var) = parse_var(&first.name)
             {
+                self.warn_shadowed(own, var, first, ctx.scope);
                 return self.element_var(own, var, span, ctx, true);
             }
             if let Some(entry) = self.scopes[ctx.scope].get(&first.name) {
@@ -269,6 +270,35 @@ impl<'a> Flattener<'a> {
         let read = if own { Read::OwnVar } else { Read::OtherVar };
         self.check_read(ctx, span, read, &format!("`{shown}`"));
         expr
+    }
+
+    /// A bare `e f p q` in an element's law or argument is its own variable; warn
+    /// when a value of the scope has that name, since the user may have meant it.
+    fn warn_shadowed(&mut self, own: ElementId, var: Var, name: &ast::Ident, scope: ScopeId) {
+        let what = match self.scopes[scope].get(&name.name) {
+            Some(Entry::Param(_)) => "parameter",
+            Some(Entry::Input(_)) => "input",
+            Some(Entry::Output(_)) => "output",
+            _ => return,
+        };
+        let element = short(&self.graph.elements[own.index()].name);
+        let var_name = var_str(var);
+        let meaning = match var {
+            Var::E => "effort",
+            Var::F => "flow",
+            Var::P | Var::Q => "state",
+        };
+        self.diags.push(
+            Diagnostic::warning(
+                codes::SHADOWED_NAME,
+                name.span,
+                format!(
+                    "`{var_name}` here is the {meaning} `{element}.{var_name}`, not the {what} `{var_name}`"
+                ),
+            )
+            .with_note("in an element's law or argument, a bare `e`, `f`, `p` or `q` is the element's own variable")
+            .with_hint(format!("rename the {what} (e.g. `{var_name}0`) to read it here")),
+        );
     }
 
     fn invalid(&mut self, span: Span, message: String, hint: &str) -> Expr {

@@ -236,7 +236,6 @@ fn namespace_clashes() {
             R007 1:26 `k` is declared more than once
             R007 1:74 `x` is declared more than once
             R028 1:47 `k` is a parameter; only elements, junctions and capsule ports can be bonded
-            R031 1:26 `k` is not bonded
         "#]],
     );
 }
@@ -710,4 +709,80 @@ fn noevent_takes_one_argument_and_source_orientation_warns() {
     let codes: Vec<&str> = diags.lines().map(|l| &l[..4]).collect();
     // The arity error, then one warning for each end: out of R, into MSe.
     assert_eq!(codes, ["R011", "R034", "R034"], "{diags}");
+}
+
+/// `n` capsules `A1..An`: `A1` holds 2 elements, each `Ak` holds `copies` of
+/// `A(k-1)` and one junction of its own.
+fn capsule_tree(n: usize, copies: usize) -> String {
+    let mut text = String::from("capsule A1 { 1 j; R r (r = 1); j -> r; }\n");
+    for k in 2..=n {
+        text.push_str(&format!("capsule A{k} {{ 0 j;"));
+        for c in 0..copies {
+            text.push_str(&format!(" A{} a{c};", k - 1));
+        }
+        text.push_str(" }\n");
+    }
+    text
+}
+
+#[test]
+fn a_capsule_tree_past_the_element_cap_is_refused_before_flattening() {
+    // A40 of a doubling tree: 2 × 2^39 = 2^40 elements (A1 holds 2, no junctions).
+    let mut main = String::from("capsule A1 { 1 j; R r (r = 1); j -> r; }\n");
+    for k in 2..=40 {
+        main.push_str(&format!("capsule A{k} {{ A{0} a; A{0} b; }}\n", k - 1));
+    }
+    main.push_str("model M { A40 x; }\n");
+    check_diags(
+        &main,
+        expect![[r#"
+            R043 41:15 instance `x` would flatten to 1099511627776 elements, taking the model past the cap of 10000000
+        "#]],
+    );
+    // A(k) = 3·A(k-1) + 1 from A1 = 2: A14 = 3985807 fits, A15 = 11957422 does not;
+    // the model's own four elements come first.
+    let mut main = capsule_tree(15, 3);
+    main.push_str("model M { Se s (e = 1); 1 j; R r (r = 1); 0 k; s -> j -> k -> r; A15 big; }\n");
+    let (graph, _) = run(&main, &[], None);
+    assert!(graph.is_none());
+    let mut world = MemoryWorld::new();
+    let id = world.add_file("main.bg", &main);
+    let (_, diags) = lower(&mut world, id, None);
+    let [diag] = diags.as_slice() else {
+        panic!("one diagnostic expected: {diags:?}")
+    };
+    assert_eq!(diag.code, "R043");
+    assert_eq!(
+        diag.message,
+        "instance `big` would flatten to 11957422 elements, taking the model past the cap of 10000000"
+    );
+    assert_eq!(
+        diag.notes,
+        [
+            "capsule path of the bulk of its 11957422 elements: `A15` → 3 × `A14` → 3 × `A13` → 3 × `A12` → 3 × `A11` → … → 3 × `A2` → 3 × `A1`",
+            "the model holds 4 elements before it",
+        ]
+    );
+    // 2^70 saturates: the count is a lower bound, still far past the cap.
+    let mut main = capsule_tree(70, 2);
+    main.push_str("model M { A70 x; A70 y; }\n");
+    check_diags(
+        &main,
+        expect![[r#"
+            R043 71:15 instance `x` would flatten to 18446744073709551615 elements, taking the model past the cap of 10000000
+        "#]],
+    );
+}
+
+#[test]
+fn a_param_named_like_a_law_variable_is_shadowed_with_a_warning() {
+    check_diags(
+        "capsule Damper { port p; param f = 2; input e = 1; R d { e = 3 * f }; MR m { f = e * 2 }; 1 j; p -> j; j -> d; j -> m; }
+model M { param q = 1; Se s (e = 1); C c { e = 10 * q }; Damper x; 1 j; s -> j; j -> x; j -> c; output y = x.d.e + q; }",
+        expect![[r#"
+            R044 2:53 `q` here is the state `c.q`, not the parameter `q`
+            R044 1:66 `f` here is the flow `d.f`, not the parameter `f`
+            R044 1:82 `e` here is the effort `m.e`, not the input `e`
+        "#]],
+    );
 }
