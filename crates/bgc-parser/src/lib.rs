@@ -18,6 +18,7 @@ pub mod diag;
 pub mod span;
 
 mod chunked;
+mod classes;
 mod docs;
 mod grammar;
 mod lower;
@@ -64,4 +65,24 @@ fn parse_with(source: &Source, plan: chunked::Plan) -> Result<ast::File, Diagnos
         offset: 0,
     };
     lower::lower_file(tree, &ctx)
+}
+
+/// For the parser's fuzz target only: whether the large-file path, forced onto
+/// `source` with every component cut into runs of a few statements (so the shape
+/// cache of `shapes.rs` rebuilds some of them), gives exactly what the whole-file
+/// parse gives: the same AST, spans and docs, or the same diagnostic.
+#[doc(hidden)]
+pub fn fuzz_pieces_agree(source: &Source) -> bool {
+    let plan = |min_body, chunk| chunked::Plan {
+        cut: split::Cut { min_body, chunk },
+        parallel_from: usize::MAX,
+        max_threads: 1,
+    };
+    let whole = parse_with(source, plan(usize::MAX, usize::MAX));
+    let cut = parse_with(source, plan(0, 64));
+    match (whole, cut) {
+        (Ok(a), Ok(b)) => a == b,
+        (Err(a), Err(b)) => a == b,
+        _ => false,
+    }
 }

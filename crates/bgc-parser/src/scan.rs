@@ -8,6 +8,7 @@
 //! number literals. Anything else is a one-byte "other" token left for the grammar
 //! to reject.
 
+use crate::classes;
 use crate::codes;
 use crate::diag::Diagnostic;
 use crate::span::{FileId, Span};
@@ -31,10 +32,18 @@ pub(crate) fn scan(text: &str, file: FileId) -> Result<Vec<Comment>, Diagnostic>
     while i < bytes.len() {
         let start = i;
         let b = bytes[i];
-        let two = bytes.get(i..i + 2).unwrap_or(&[]);
+        // Only a `/` can start a comment: the pair is not formed for other bytes.
+        let two = if b == b'/' {
+            bytes.get(i..i + 2).unwrap_or(&[])
+        } else {
+            &[]
+        };
         match b {
             b' ' | b'\t' | b'\r' | b'\n' => {
                 i += 1;
+                while i < bytes.len() && matches!(bytes[i], b' ' | b'\t' | b'\r' | b'\n') {
+                    i += 1;
+                }
                 continue;
             }
             _ if two == b"//" => {
@@ -78,9 +87,7 @@ pub(crate) fn scan(text: &str, file: FileId) -> Result<Vec<Comment>, Diagnostic>
                 continue;
             }
             _ if b.is_ascii_alphabetic() || b == b'_' => {
-                while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
-                    i += 1;
-                }
+                i = classes::word_end(bytes, i);
                 prev_operand = nesting.word(&text[start..i]);
             }
             _ if b.is_ascii_digit()

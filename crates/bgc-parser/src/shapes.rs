@@ -16,9 +16,16 @@
 //! strings; non-ASCII text; long segments) goes through pest, and so does a template
 //! whose spans do not all fall on token boundaries.
 
+mod fill;
+mod key_hash;
+
 use std::collections::HashMap;
 
+use fill::Fill;
+use key_hash::KeyHash;
+
 use crate::ast::{Expr, ExprKind, Ident, Setting, SettingValue, Stmt};
+use crate::classes;
 use crate::lower::{self, Ctx, PieceAst};
 use crate::span::Span;
 use crate::split::PieceKind;
@@ -31,7 +38,7 @@ const MAX_SHAPES: usize = 4096;
 /// The templates seen so far on one thread, by shape.
 #[derive(Default)]
 pub(crate) struct ShapeCache {
-    templates: HashMap<Box<[u8]>, Vec<Stmt>>,
+    templates: HashMap<Box<[u8]>, Vec<Stmt>, KeyHash>,
     /// Segments built from a template (read by the tests).
     pub(crate) hits: usize,
 }
@@ -46,7 +53,9 @@ struct Token {
 /// The statements of `text` (a `Stmts` piece at `ctx.offset`), or `None` if some part
 /// does not parse or lower.
 pub(crate) fn lower_stmts(text: &str, ctx: &Ctx<'_>, cache: &mut ShapeCache) -> Option<Vec<Stmt>> {
-    let mut out = Vec::new();
+    // About one statement per 16 bytes in large generated models: most pieces never
+    // regrow (each regrowth copies every statement so far).
+    let mut out = Vec::with_capacity(text.len() / 16);
     let mut lexer = Lexer::default();
     // Segments that cannot be cached since the last one that could: parsed together.
     let mut run_start: Option<usize> = None;
@@ -54,22 +63,25 @@ pub(crate) fn lower_stmts(text: &str, ctx: &Ctx<'_>, cache: &mut ShapeCache) -> 
     while start < text.len() {
         let (end, simple) = lexer.segment(text, start);
         let cacheable = simple && end - start <= MAX_SEGMENT;
-        let known = cacheable && cache.templates.contains_key(lexer.key.as_slice());
-        if known || (cacheable && cache.templates.len() < MAX_SHAPES) {
+        // One hash per segment: the template, if its shape is known.
+        let template = if cacheable {
+            cache.templates.get(lexer.key.as_slice())
+        } else {
+            None
+        };
+        if template.is_some() || (cacheable && cache.templates.len() < MAX_SHAPES) {
             if let Some(from) = run_start.take() {
                 out.extend(parse(text, from..start, ctx)?);
             }
-            if known {
+            if let Some(template) = template {
                 cache.hits += 1;
-                let template = &cache.templates[lexer.key.as_slice()];
-                instantiate(
-                    template,
-                    &text[start..end],
-                    &lexer.tokens,
-                    start,
-                    ctx,
-                    &mut out,
-                );
+                let fill = Fill {
+                    seg: &text[start..end],
+                    tokens: &lexer.tokens,
+                    base: (ctx.offset + start) as u32,
+                    file: ctx.file,
+                };
+                out.extend(template.iter().map(|stmt| fill.stmt(stmt)));
             } else {
                 // A new shape: pest parses it alone, and it becomes the template.
                 let stmts = parse(text, start..end, ctx)?;
@@ -102,40 +114,6 @@ fn parse(text: &str, range: std::ops::Range<usize>, ctx: &Ctx<'_>) -> Option<Vec
     match lower::lower_piece(PieceKind::Stmts, &text[range], &run_ctx)? {
         PieceAst::Stmts(stmts) => Some(stmts),
         _ => None,
-    }
-}
-
-/// The template's statements with spans and names taken from this segment's tokens.
-fn instantiate(
-    template: &[Stmt],
-    seg: &str,
-    tokens: &[Token],
-    seg_start: usize,
-    ctx: &Ctx<'_>,
-    out: &mut Vec<Stmt>,
-) {
-    let base = (ctx.offset + seg_start) as u32;
-    let decode = |code: u32| {
-        let token = tokens[(code / 2) as usize];
-        if code.is_multiple_of(2) {
-            token.start
-        } else {
-            token.end
-        }
-    };
-    for stmt in template {
-        let mut stmt = stmt.clone();
-        walk_stmt(&mut stmt, &mut |span, name| {
-            let (start, end) = (decode(span.start), decode(span.end));
-            if let Some(name) = name {
-                name.clear();
-                name.push_str(&seg[start as usize..end as usize]);
-            }
-            span.file = ctx.file;
-            span.start = base + start;
-            span.end = base + end;
-        });
-        out.push(stmt);
     }
 }
 
@@ -294,25 +272,29 @@ fn walk_expr(expr: &mut Expr, f: &mut impl FnMut(&mut Span, Option<&mut String>)
     f(&mut expr.span, None);
 }
 
-/// The words `grammar.pest`'s `keyword` rule matches: kept literally in a shape, since
-/// a keyword where a name could stand changes the parse.
-const KEYWORDS: &[&[u8]] = &[
-    b"and",
-    b"capsule",
-    b"else",
-    b"experiment",
-    b"fn",
-    b"if",
-    b"input",
-    b"model",
-    b"not",
-    b"or",
-    b"output",
-    b"param",
-    b"port",
-    b"then",
-    b"use",
-];
+/// Whether `word` is one of the words `grammar.pest`'s `keyword` rule matches: kept
+/// literally in a shape, since a keyword where a name could stand changes the parse.
+/// A `match` (by length, then bytes) rather than a scan of a list: it runs per word.
+fn is_keyword(word: &[u8]) -> bool {
+    matches!(
+        word,
+        b"and"
+            | b"capsule"
+            | b"else"
+            | b"experiment"
+            | b"fn"
+            | b"if"
+            | b"input"
+            | b"model"
+            | b"not"
+            | b"or"
+            | b"output"
+            | b"param"
+            | b"port"
+            | b"then"
+            | b"use"
+    )
+}
 
 /// In a shape key: an identifier, the end of a token, whitespace before a token.
 const KEY_IDENT: u8 = 0x01;
@@ -371,7 +353,7 @@ impl Lexer {
                     continue;
                 }
                 _ if b.is_ascii_alphabetic() || b == b'_' => {
-                    i = word_end(bytes, i);
+                    i = classes::word_end(bytes, i);
                 }
                 _ if b.is_ascii_digit() => i = number_end(bytes, i),
                 _ if b.is_ascii_graphic() => {
@@ -406,7 +388,7 @@ impl Lexer {
             self.key.push(KEY_SPACE);
         }
         let is_word = token[0].is_ascii_alphabetic() || token[0] == b'_';
-        if is_word && !KEYWORDS.contains(&token) {
+        if is_word && !is_keyword(token) {
             self.key.push(KEY_IDENT);
         } else {
             self.key.extend_from_slice(token);
@@ -417,14 +399,6 @@ impl Lexer {
             end: end as u32,
         });
     }
-}
-
-/// The end of the word starting at `i`: `ident_char*` of the grammar.
-fn word_end(bytes: &[u8], mut i: usize) -> usize {
-    while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
-        i += 1;
-    }
-    i
 }
 
 /// The end of the number starting at digit `i`, as greedy as the grammar's `number`:

@@ -12,6 +12,8 @@
 
 use std::ops::Range;
 
+use crate::classes;
+
 /// Which entry rule of the fast grammar parses a piece.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum PieceKind {
@@ -54,6 +56,16 @@ pub(crate) fn pieces(text: &str, cut: Cut) -> Option<Vec<Piece>> {
     let mut brackets = 0usize;
     let mut i = 0;
     while i < bytes.len() {
+        if braces > 0 {
+            // Inside a brace only the `SPLIT` bytes matter (words, numbers, blanks
+            // and other punctuation change no state here): skip the rest at once.
+            while i < bytes.len() && !classes::is(bytes[i], classes::SPLIT) {
+                i += 1;
+            }
+            if i == bytes.len() {
+                break;
+            }
+        }
         let b = bytes[i];
         match b {
             b' ' | b'\t' | b'\r' | b'\n' => {
