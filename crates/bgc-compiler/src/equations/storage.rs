@@ -37,9 +37,15 @@ pub fn classify(ctx: &mut Ctx<'_>) {
             StateKind::DetectorFlow => (true, Ctx::flow(bond)),
         };
         ctx.state_of[i] = Some(if integral {
+            // Pushed, not `format!`ted: a 10^5-cell chain names 2·10^5 states here.
+            let letter = state_letter(element.kind);
+            let mut name = String::with_capacity(element.name.len() + 1 + letter.len());
+            name.push_str(&element.name);
+            name.push('.');
+            name.push_str(letter);
             ctx.states.push(StateDraft {
                 element: id,
-                name: format!("{}.{}", element.name, state_letter(element.kind)),
+                name,
                 kind,
                 derivative,
             });
