@@ -64,6 +64,18 @@ impl Modules {
         }
     }
 
+    /// How many statements the components of every loaded file hold.
+    pub fn statement_count(&self) -> usize {
+        let files = self.modules.iter().filter_map(|m| m.ast.as_ref());
+        files
+            .flat_map(|file| &file.items)
+            .map(|item| match item {
+                Item::Component(component) => component.body.len(),
+                Item::Fn(_) | Item::Use(_) => 0,
+            })
+            .sum()
+    }
+
     pub fn component(&self, module: usize, index: usize) -> &ast::Component {
         match self.ast_item(module, index) {
             Item::Component(component) => component,

@@ -55,8 +55,22 @@ pub fn lower(
         return (None, diags);
     };
     let recursive = functions::recursive_functions(&modules, &mut diags);
+    let graph = flatten(&modules, module, index, recursive, &mut diags);
+    drop_in_background(modules);
+    let graph = (!has_errors(&diags)).then_some(graph);
+    (graph, diags)
+}
+
+/// Flatten the component `index` of `module` and check the graph.
+fn flatten(
+    modules: &Modules,
+    module: usize,
+    index: usize,
+    recursive: std::collections::HashSet<(usize, usize)>,
+    diags: &mut Vec<Diagnostic>,
+) -> BondGraph {
     let component = modules.component(module, index);
-    let mut flattener = Flattener::new(&modules, &component.name.name, component.span);
+    let mut flattener = Flattener::new(modules, &component.name.name, component.span);
     flattener.recursive_fns = recursive;
     let scope = flattener.instantiate(module, component, String::new(), None, None);
     flattener.check_structure();
@@ -66,8 +80,25 @@ pub fn lower(
     flattener.lower_experiment(scope);
     flattener.check_orientation();
     diags.append(&mut flattener.diags);
-    let graph = (!has_errors(&diags)).then_some(flattener.graph);
-    (graph, diags)
+    flattener.graph
+}
+
+/// Statements above which the syntax trees are freed on a thread of their own.
+const BACKGROUND_DROP_STMTS: usize = 10_000;
+
+/// Free the syntax trees of a large model off the caller's thread. A tree of 10^5
+/// cells is over a million small allocations, and freeing them took a third of
+/// `lower` after parsing; nothing waits for it, so on a second core it overlaps the
+/// next stage. Small models are freed in place, where a thread would cost more.
+fn drop_in_background(modules: Modules) {
+    if modules.statement_count() < BACKGROUND_DROP_STMTS {
+        return;
+    }
+    // If no thread can be started, the closure, and with it the trees, is dropped
+    // here instead.
+    let _ = std::thread::Builder::new()
+        .name("bgc-free-ast".to_string())
+        .spawn(move || drop(modules));
 }
 
 fn lower_pending(flattener: &mut Flattener<'_>) {
