@@ -39,6 +39,9 @@ pub(crate) enum Chatter {
 
 pub(crate) struct ChatterWatch {
     recent: Vec<VecDeque<f64>>,
+    /// Per guard with two events or more: (its last event, the interval before it),
+    /// kept apart from `recent` because `step_limit` reads them before every step.
+    pace: Vec<Option<(f64, f64)>>,
     window: f64,
 }
 
@@ -47,6 +50,7 @@ impl ChatterWatch {
         let window = (CHATTER_WINDOW * span.abs()).max(f64::MIN_POSITIVE);
         ChatterWatch {
             recent: vec![VecDeque::with_capacity(CHATTER_EVENTS); n_guards],
+            pace: vec![None; n_guards],
             window,
         }
     }
@@ -58,6 +62,8 @@ impl ChatterWatch {
         while times.len() > CHATTER_EVENTS {
             times.pop_front();
         }
+        let n = times.len();
+        self.pace[root] = (n >= 2).then(|| (times[n - 1], times[n - 1] - times[n - 2]));
         let first = *times.front()?;
         if times.len() == CHATTER_EVENTS && t - first <= self.window {
             return Some(Chatter::Dense {
@@ -75,13 +81,8 @@ impl ChatterWatch {
     /// [`QUIET_INTERVALS`] of its last interval after its last event.
     pub fn step_limit(&self, t: f64) -> f64 {
         let mut limit = f64::INFINITY;
-        for times in &self.recent {
-            let n = times.len();
-            if n < 2 {
-                continue;
-            }
-            let spacing = times[n - 1] - times[n - 2];
-            if spacing > 0.0 && t - times[n - 1] <= QUIET_INTERVALS * spacing {
+        for &(last, spacing) in self.pace.iter().flatten() {
+            if spacing > 0.0 && t - last <= QUIET_INTERVALS * spacing {
                 limit = limit.min(0.5 * SAMPLES as f64 * spacing);
             }
         }
@@ -90,6 +91,7 @@ impl ChatterWatch {
 
     pub fn clear(&mut self, root: usize) {
         self.recent[root].clear();
+        self.pace[root] = None;
     }
 }
 

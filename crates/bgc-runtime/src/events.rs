@@ -5,6 +5,17 @@
 //! located by the Illinois variant of regula falsi, and the far (post-crossing) end of
 //! the final bracket is returned.
 //!
+//! Sampling is lazy: the step's end and midpoint come first, and the other samples are
+//! taken only when a searched guard might cross. That is when its sign at either point
+//! is not the one it had, or when the parabola through its start, midpoint and end
+//! values comes nearer to zero than the parabola varies over the step (so that a
+//! crossing would need the guard to stray from that parabola by more than its whole
+//! change) — unless all of it stays inside the zero band, where no sign shows. Steps
+//! whose length the guards' resolution limits set are always sampled in full. When
+//! the samples are skipped, the outcome is what the full scan would give had the
+//! skipped samples kept the signs around them (the largest |g| seen, which sets the
+//! zero band, then misses them).
+//!
 //! Zero band: a guard value with `|g| ≤ ZERO_BAND · max(largest |g| seen, SCALE_FLOOR)`
 //! counts as zero and has no sign. Only a change between two non-zero signs is a
 //! crossing, so a guard hovering at round-off (an R-S damper at rest, g ≈ ±1e-20) fires
@@ -36,8 +47,17 @@ pub(crate) struct GuardMonitor {
     /// Guards whose sign is tracked but whose crossings are not searched for (time
     /// events, which the driver schedules, and the guard currently sliding).
     pub excluded: Vec<bool>,
+    /// The guards at the start of the step: the last restart or accepted step end.
+    start: Vec<f64>,
+    /// The guards at the step's midpoint (sample `MIDPOINT`) and end, taken first.
+    mid: Vec<f64>,
+    end: Vec<f64>,
+    /// The other samples, one at a time, and the root finder's evaluations.
     samples: Vec<f64>,
 }
+
+/// The sample taken with the end before deciding whether to take the others.
+const MIDPOINT: usize = SAMPLES / 2;
 
 impl GuardMonitor {
     pub fn new(n_guards: usize) -> GuardMonitor {
@@ -45,6 +65,9 @@ impl GuardMonitor {
             last_sign: vec![0; n_guards],
             scale: vec![0.0; n_guards],
             excluded: vec![false; n_guards],
+            start: vec![0.0; n_guards],
+            mid: vec![0.0; n_guards],
+            end: vec![0.0; n_guards],
             samples: vec![0.0; n_guards],
         }
     }
@@ -75,6 +98,7 @@ impl GuardMonitor {
         for (i, &gi) in g.iter().enumerate() {
             self.last_sign[i] = self.sign(i, gi);
         }
+        self.start.copy_from_slice(g);
     }
 
     /// The last non-zero sign guard `i` showed (0: none since the last restart).
@@ -84,23 +108,60 @@ impl GuardMonitor {
 
     /// Scan the step [t0, t1]; `guards(τ, g)` evaluates every guard at τ on the dense
     /// output. Returns the earliest crossing, with the guards crossing simultaneously.
+    /// `thorough`: take every sample whatever the end and midpoint show.
     pub fn scan(
         &mut self,
         t0: f64,
         t1: f64,
+        thorough: bool,
         guards: &mut dyn FnMut(f64, &mut [f64]),
     ) -> Option<Located> {
-        let mut g = std::mem::take(&mut self.samples);
-        let mut result = None;
-        let mut previous = t0;
-        for j in 1..=SAMPLES {
-            let tau = if j == SAMPLES {
+        let tau = |j: usize| {
+            if j == SAMPLES {
                 t1
             } else {
                 t0 + (t1 - t0) * (j as f64 / SAMPLES as f64)
+            }
+        };
+        guards(t1, &mut self.end);
+        // With every guard excluded (time events only, not sliding) there is nothing
+        // to search: the end alone carries the signs on.
+        let searching = self.excluded.contains(&false);
+        if searching {
+            guards(tau(MIDPOINT), &mut self.mid);
+        }
+        if !searching || (!thorough && self.quiet()) {
+            // What the full scan would conclude, from the samples taken.
+            let (mid, end) = (std::mem::take(&mut self.mid), std::mem::take(&mut self.end));
+            let taken: &[&Vec<f64>] = if searching { &[&mid, &end] } else { &[&end] };
+            for &g in taken {
+                self.observe(g);
+                for (i, &gi) in g.iter().enumerate() {
+                    let s = self.sign(i, gi);
+                    if s != 0 {
+                        self.last_sign[i] = s;
+                    }
+                }
+            }
+            self.start.copy_from_slice(&end);
+            (self.mid, self.end) = (mid, end);
+            return None;
+        }
+        let mut sample = std::mem::take(&mut self.samples);
+        let (mid, end) = (std::mem::take(&mut self.mid), std::mem::take(&mut self.end));
+        let mut result = None;
+        let mut previous = t0;
+        for j in 1..=SAMPLES {
+            let tau = tau(j);
+            let g: &[f64] = match j {
+                MIDPOINT => &mid,
+                SAMPLES => &end,
+                _ => {
+                    guards(tau, &mut sample);
+                    &sample
+                }
             };
-            guards(tau, &mut g);
-            self.observe(&g);
+            self.observe(g);
             let mut candidates = Vec::new();
             for (i, &gi) in g.iter().enumerate() {
                 let s = self.sign(i, gi);
@@ -114,13 +175,54 @@ impl GuardMonitor {
                 }
             }
             if !candidates.is_empty() {
-                result = Some(self.locate(previous, tau, &candidates, guards, &mut g));
+                result = Some(self.locate(previous, tau, &candidates, guards, &mut sample));
                 break;
             }
             previous = tau;
         }
-        self.samples = g;
+        if result.is_none() {
+            self.start.copy_from_slice(&end);
+        }
+        (self.samples, self.mid, self.end) = (sample, mid, end);
         result
+    }
+
+    /// True when no searched guard can cross in the step by the midpoint test (module
+    /// docs). A guard passes when the parabola through its start, midpoint and end
+    /// values either keeps inside the zero band by its variation (it shows no sign,
+    /// as a damper at rest), or keeps the guard's last sign and farther from zero than
+    /// it varies. Bands are taken at their narrowest for the first test and at their
+    /// widest, with these samples' values in the scale, for the second.
+    fn quiet(&self) -> bool {
+        (0..self.last_sign.len()).all(|i| {
+            if self.excluded[i] {
+                return true;
+            }
+            let (g0, gm, g1) = (self.start[i], self.mid[i], self.end[i]);
+            // q(θ) = g0 + bθ + cθ² through (0, g0), (½, gm), (1, g1); |b| + |c| bounds
+            // its change over the step.
+            let c = 2.0 * (g1 - 2.0 * gm + g0);
+            let b = g1 - g0 - c;
+            let variation = b.abs() + c.abs();
+            let narrow = ZERO_BAND * self.scale[i].max(SCALE_FLOOR);
+            // NaN compares false, so a NaN guard is never quiet.
+            if g0.abs() + 2.0 * variation <= narrow {
+                return true;
+            }
+            let last = self.last_sign[i];
+            let s = f64::from(last);
+            let wide = ZERO_BAND * self.scale[i].max(gm.abs()).max(g1.abs()).max(SCALE_FLOOR);
+            if last == 0 || !(s * gm > wide && s * g1 > wide) {
+                return false;
+            }
+            // s·q stays above its smallest value on [0, 1]: at an end or the vertex.
+            let (v0, v1, b, c) = (s * g0, s * g1, s * b, s * c);
+            let mut lowest = v0.min(v1);
+            if c > 0.0 && b < 0.0 && -b < 2.0 * c {
+                lowest = lowest.min(v0 - b * b / (4.0 * c));
+            }
+            lowest - wide > variation
+        })
     }
 
     /// Locate each candidate's crossing in [a, b] and keep the earliest group.

@@ -19,7 +19,7 @@ pub(crate) struct Model<'s, S: System + ?Sized> {
     pub sliding: Option<Slide>,
     pub rhs_evals: u64,
     pub jacobian_evals: u64,
-    guard_scratch: Vec<f64>,
+    pub scratch: sliding::Scratch,
 }
 
 /// Number of virtual guards appended to the model's own (the sliding exits α, 1 − α).
@@ -27,13 +27,13 @@ pub(crate) const VIRTUAL_GUARDS: usize = 2;
 
 impl<'s, S: System + ?Sized> Model<'s, S> {
     pub fn new(sys: &'s mut S) -> Model<'s, S> {
-        let n_roots = sys.n_roots();
+        let scratch = sliding::Scratch::new(sys.n_states(), sys.n_roots());
         Model {
             sys,
             sliding: None,
             rhs_evals: 0,
             jacobian_evals: 0,
-            guard_scratch: vec![0.0; n_roots],
+            scratch,
         }
     }
 
@@ -49,9 +49,9 @@ impl<'s, S: System + ?Sized> Model<'s, S> {
         self.sys.roots(t, x, &mut g[..n_roots]);
         match self.sliding {
             Some(slide) => {
-                let mut f = vec![0.0; x.len()];
-                let alpha =
-                    sliding::filippov(self.sys, slide, t, x, &mut f, &mut self.guard_scratch);
+                let mut f = std::mem::take(&mut self.scratch.f);
+                let alpha = sliding::filippov(self.sys, slide, t, x, &mut f, &mut self.scratch);
+                self.scratch.f = f;
                 self.rhs_evals += 2;
                 g[n_roots] = alpha;
                 g[n_roots + 1] = 1.0 - alpha;
@@ -68,7 +68,7 @@ impl<S: System + ?Sized> Field for Model<'_, S> {
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
         match self.sliding {
             Some(slide) => {
-                sliding::filippov(self.sys, slide, t, x, dx, &mut self.guard_scratch);
+                sliding::filippov(self.sys, slide, t, x, dx, &mut self.scratch);
                 self.rhs_evals += 2;
             }
             None => {

@@ -12,7 +12,10 @@
 //!   `interval`, else span/1000; cubic Hermite dense output), and `Auto`: Dopri5 until
 //!   Hairer's stiffness test fires (h·|λ| ≥ 3.25 on 15 steps) or more than half of at
 //!   least 100 attempts are rejected, then Radau5 for the rest of the run.
-//! - Events: every guard is sampled at 8 points per accepted step on the dense output;
+//! - Events: every guard is sampled at 8 points per accepted step on the dense output,
+//!   lazily: the step's end and midpoint first, the other six only when a guard's
+//!   signs there, or the parabola through its start, midpoint and end values, say it
+//!   may cross (or the guards' resolution limits set the step; see `events.rs`);
 //!   a sign change is located by Illinois regula falsi to 1e-12·max(1, |t|) and the
 //!   post-crossing end is handed to [`System::apply_event`]. The stretch before a
 //!   located crossing is sampled again (8 points), and an earlier sign change found

@@ -6,6 +6,9 @@ use crate::solver::{Dense, StepDense};
 use crate::system::System;
 use crate::trace::Trace;
 
+/// The most output rows reserved up front.
+const RESERVE_ROWS: f64 = 1e6;
+
 pub(crate) struct Recorder {
     t0: f64,
     t_end: f64,
@@ -75,6 +78,14 @@ impl Recorder {
     ) -> Result<(), SimError> {
         self.next_k = 1;
         self.done = self.t_end <= self.t0;
+        if let Some(dt) = self.interval {
+            // The grid's rows, known in advance: grow the trace once, not by doubling.
+            // Capped, because a tiny interval may ask for more rows than memory holds
+            // (the run then fails by its step limit long before filling them).
+            let rows = ((self.t_end - self.t0) / dt).clamp(0.0, RESERVE_ROWS) as usize + 2;
+            trace.t.reserve(rows);
+            trace.y.reserve(rows * self.y.len());
+        }
         self.push(sys, trace, self.t0, x)
     }
 

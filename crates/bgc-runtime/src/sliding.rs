@@ -15,6 +15,27 @@ pub(crate) struct Slide {
     pub positive_mode: bool,
 }
 
+/// Buffers for the sliding computations, which run at every stage and guard sample
+/// while sliding: the guards, f⁻, a field and a displaced state.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Scratch {
+    g: Vec<f64>,
+    f_neg: Vec<f64>,
+    pub f: Vec<f64>,
+    moved: Vec<f64>,
+}
+
+impl Scratch {
+    pub fn new(n_states: usize, n_roots: usize) -> Scratch {
+        Scratch {
+            g: vec![0.0; n_roots],
+            f_neg: vec![0.0; n_states],
+            f: vec![0.0; n_states],
+            moved: vec![0.0; n_states],
+        }
+    }
+}
+
 /// The rates of change of guard `slide.root` along the fields of both sides at (t, x),
 /// as `(∇g·f⁺, ∇g·f⁻)`, with the fields written into `f_pos`, `f_neg`.
 pub(crate) fn side_rates<S: System + ?Sized>(
@@ -24,15 +45,15 @@ pub(crate) fn side_rates<S: System + ?Sized>(
     x: &[f64],
     f_pos: &mut [f64],
     f_neg: &mut [f64],
-    g_scratch: &mut [f64],
+    scratch: &mut Scratch,
 ) -> (f64, f64) {
     let saved = sys.mode(slide.root);
     sys.set_mode(slide.root, slide.positive_mode);
     sys.rhs(t, x, f_pos);
-    let rate_pos = directional_rate(sys, slide.root, t, x, f_pos, g_scratch);
+    let rate_pos = directional_rate(sys, slide.root, t, x, f_pos, scratch);
     sys.set_mode(slide.root, !slide.positive_mode);
     sys.rhs(t, x, f_neg);
-    let rate_neg = directional_rate(sys, slide.root, t, x, f_neg, g_scratch);
+    let rate_neg = directional_rate(sys, slide.root, t, x, f_neg, scratch);
     sys.set_mode(slide.root, saved);
     (rate_pos, rate_neg)
 }
@@ -44,14 +65,15 @@ pub(crate) fn filippov<S: System + ?Sized>(
     t: f64,
     x: &[f64],
     f: &mut [f64],
-    g_scratch: &mut [f64],
+    scratch: &mut Scratch,
 ) -> f64 {
-    let mut f_neg = vec![0.0; x.len()];
-    let (rate_pos, rate_neg) = side_rates(sys, slide, t, x, f, &mut f_neg, g_scratch);
+    let mut f_neg = std::mem::take(&mut scratch.f_neg);
+    let (rate_pos, rate_neg) = side_rates(sys, slide, t, x, f, &mut f_neg, scratch);
     let alpha = alpha(rate_pos, rate_neg);
     for (fi, ni) in f.iter_mut().zip(&f_neg) {
         *fi = alpha * *fi + (1.0 - alpha) * ni;
     }
+    scratch.f_neg = f_neg;
     alpha
 }
 
@@ -73,14 +95,17 @@ fn directional_rate<S: System + ?Sized>(
     t: f64,
     x: &[f64],
     f: &[f64],
-    g: &mut [f64],
+    scratch: &mut Scratch,
 ) -> f64 {
+    let Scratch { g, moved, .. } = scratch;
     let x_norm = x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let f_norm = f.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
     let tau = f64::EPSILON.sqrt() * x_norm.max(t.abs()).max(1.0) / f_norm;
     sys.roots(t, x, g);
     let g0 = g[root];
-    let moved: Vec<f64> = x.iter().zip(f).map(|(xi, fi)| xi + tau * fi).collect();
-    sys.roots(t + tau, &moved, g);
+    for ((m, xi), fi) in moved.iter_mut().zip(x).zip(f) {
+        *m = xi + tau * fi;
+    }
+    sys.roots(t + tau, moved, g);
     (g[root] - g0) / tau
 }

@@ -69,6 +69,8 @@ impl Trace {
     pub fn push(&mut self, t: f64, y: &[f64]) {
         debug_assert_eq!(y.len(), self.n_outputs);
         self.t.push(t);
-        self.y.extend_from_slice(y);
+        // An element loop rather than `extend_from_slice`, whose memcpy call costs
+        // more than a row of a few outputs.
+        self.y.extend(y.iter().copied());
     }
 }

@@ -13,7 +13,7 @@ mod switching;
 use crate::chatter::ChatterWatch;
 use crate::error::SimError;
 use crate::events::{GuardMonitor, SAMPLES};
-use crate::field::{Field, Model};
+use crate::field::{Field, Model, VIRTUAL_GUARDS};
 use crate::options::{Options, SolverKind};
 use crate::output::Recorder;
 use crate::solver::{self, Attempt, RejectCause, Stepper, Tolerance, step_control};
@@ -62,6 +62,9 @@ struct Run<'o, 's, S: System + ?Sized> {
     t: f64,
     x: Vec<f64>,
     f: Vec<f64>,
+    /// Scratch: a state on the step's dense output, and the guards at a restart.
+    x_scratch: Vec<f64>,
+    g_scratch: Vec<f64>,
     h: f64,
     last_cause: RejectCause,
     steps: u64,
@@ -81,6 +84,11 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             .unwrap_or(span / 1000.0);
         let model = Model::new(sys);
         let n_guards = model.n_guards();
+        let mut monitor = GuardMonitor::new(n_guards);
+        // The sliding exits are constant until a slide starts (enter_sliding).
+        for excluded in &mut monitor.excluded[n_guards - VIRTUAL_GUARDS..] {
+            *excluded = true;
+        }
         Run {
             opts,
             started,
@@ -92,7 +100,7 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
                 atol: opts.atol,
                 max_step: opts.max_step.filter(|h| *h > 0.0).unwrap_or(f64::INFINITY),
             },
-            monitor: GuardMonitor::new(n_guards),
+            monitor,
             chatter: ChatterWatch::new(n_guards, span),
             recorder: Recorder::new(opts.t0, opts.t_end, opts.interval, model.sys.n_outputs(), n),
             model,
@@ -103,6 +111,8 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             t: opts.t0,
             x: vec![0.0; n],
             f: vec![0.0; n],
+            x_scratch: vec![0.0; n],
+            g_scratch: vec![0.0; n_guards],
             h: 0.0,
             last_cause: RejectCause::Error,
             steps: 0,
@@ -156,7 +166,10 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             // chattering at round-off must not shrink the step to underflow.
             let resolution = (self.resolution_cap.min(self.chatter.step_limit(self.t)))
                 .max(RESTART_STEP_FLOOR * self.t.abs().max(1.0));
-            let mut h = self.h.min(self.tol.max_step).min(resolution);
+            let mut h = self.h.min(self.tol.max_step);
+            // A step the guards' limits shorten gets every guard sample (events.rs).
+            let thorough = resolution < h;
+            h = h.min(resolution);
             // Stretch a step by up to 1% to land on the target rather than leave a
             // sliver, but never beyond max_step: then split the rest in two.
             let near = self.t + 1.01 * h >= target;
@@ -182,7 +195,8 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             match outcome {
                 Attempt::Accepted { h_next } => {
                     let t_new = if landing { target } else { t + h };
-                    self.accept(trace, t_new, h_next, landing && target < t_end)?;
+                    let on_time_event = landing && target < t_end;
+                    self.accept(trace, t_new, h_next, on_time_event, thorough)?;
                     if self.steps.is_multiple_of(1000) {
                         progress(self.t);
                     }
@@ -283,9 +297,8 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         if let Some((state, value)) = solver::first_non_finite(&self.f) {
             return Err(SimError::NonFiniteDerivative { state, value, t });
         }
-        let mut g = vec![0.0; self.model.n_guards()];
-        self.model.guards(t, &self.x, &mut g);
-        self.monitor.restart(&g);
+        self.model.guards(t, &self.x, &mut self.g_scratch);
+        self.monitor.restart(&self.g_scratch);
         self.stepper.reset();
         let remaining = self.opts.t_end - t;
         self.h = match (self.stepper.fixed_step(), self.opts.initial_step) {
@@ -319,6 +332,7 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         t_new: f64,
         h_next: f64,
         on_time_event: bool,
+        thorough: bool,
     ) -> Result<(), SimError> {
         self.steps += 1;
         let t = self.t;
@@ -338,19 +352,19 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         }
         let stepper = &self.stepper;
         let model = &mut self.model;
-        let mut xs = vec![0.0; self.x.len()];
+        let xs = &mut self.x_scratch;
         // Without guards (and not sliding) there is nothing to sample.
         let watching = model.sys.n_roots() > 0 || model.sliding.is_some();
         let mut sample = |tau: f64, g: &mut [f64]| {
             if tau == t_new {
                 xs.copy_from_slice(stepper.x_new());
             } else {
-                stepper.dense().eval(tau, &mut xs);
+                stepper.dense().eval(tau, xs);
             }
-            model.guards(tau, &xs, g);
+            model.guards(tau, xs, g);
         };
         let located = if watching {
-            self.monitor.scan(t, t_new, &mut sample)
+            self.monitor.scan(t, t_new, thorough, &mut sample)
         } else {
             None
         };

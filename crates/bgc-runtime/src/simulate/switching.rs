@@ -30,8 +30,14 @@ impl<S: System + ?Sized> Run<'_, '_, S> {
                 self.leave_sliding(trace, slide, t, to_positive);
             } else if !model_crossings.is_empty() {
                 let mut f = vec![0.0; x.len()];
-                let mut g = vec![0.0; n_roots];
-                let alpha = sliding::filippov(self.model.sys, slide, t, &x, &mut f, &mut g);
+                let alpha = sliding::filippov(
+                    self.model.sys,
+                    slide,
+                    t,
+                    &x,
+                    &mut f,
+                    &mut self.model.scratch,
+                );
                 self.leave_sliding(trace, slide, t, alpha >= 0.5);
             }
         }
@@ -87,6 +93,14 @@ impl<S: System + ?Sized> Run<'_, '_, S> {
         self.restart()
     }
 
+    /// Watch the sliding exits (α, 1 − α) for crossings, or not: outside a slide they
+    /// are constant and need no search.
+    fn set_exits_searched(&mut self, n_roots: usize, searched: bool) {
+        for excluded in &mut self.monitor.excluded[n_roots..n_roots + VIRTUAL_GUARDS] {
+            *excluded = !searched;
+        }
+    }
+
     fn record_event(&mut self, trace: &mut Trace, t: f64, root: usize, rising: bool) {
         self.events += 1;
         trace.events.push(EventRecord { t, root, rising });
@@ -109,9 +123,15 @@ impl<S: System + ?Sized> Run<'_, '_, S> {
         };
         let n = x.len();
         let (mut f_pos, mut f_neg) = (vec![0.0; n], vec![0.0; n]);
-        let mut g = vec![0.0; self.model.sys.n_roots()];
-        let (rate_pos, rate_neg) =
-            sliding::side_rates(self.model.sys, slide, t, x, &mut f_pos, &mut f_neg, &mut g);
+        let (rate_pos, rate_neg) = sliding::side_rates(
+            self.model.sys,
+            slide,
+            t,
+            x,
+            &mut f_pos,
+            &mut f_neg,
+            &mut self.model.scratch,
+        );
         self.model.rhs_evals += 2;
         if !(rate_pos < 0.0 && rate_neg > 0.0) {
             let root = c.root;
@@ -130,12 +150,16 @@ impl<S: System + ?Sized> Run<'_, '_, S> {
         self.chatter.clear(c.root);
         self.model.sliding = Some(slide);
         self.monitor.excluded[c.root] = true;
+        let n_roots = self.model.sys.n_roots();
+        self.set_exits_searched(n_roots, true);
         self.slide_started = t;
         Ok(())
     }
 
     fn leave_sliding(&mut self, trace: &mut Trace, slide: Slide, t: f64, to_positive: bool) {
         self.model.sliding = None;
+        let n_roots = self.model.sys.n_roots();
+        self.set_exits_searched(n_roots, false);
         self.monitor.excluded[slide.root] = self
             .time_events
             .iter()

@@ -41,11 +41,15 @@ impl StepDense {
         let h = self.h;
         let theta = if h == 0.0 { 1.0 } else { (t - self.t0) / h };
         let theta1 = 1.0 - theta;
+        // Every vector is resliced to `out`'s length first, so the loops carry no
+        // bounds checks (this runs at every guard sample and output row).
+        let n = out.len();
         match &self.dense {
             Dense::Dopri {
                 coeffs: [r1, r2, r3, r4, r5],
             } => {
-                for i in 0..out.len() {
+                let (r1, r2, r3, r4, r5) = (&r1[..n], &r2[..n], &r3[..n], &r4[..n], &r5[..n]);
+                for i in 0..n {
                     out[i] = r1[i]
                         + theta * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i])));
                 }

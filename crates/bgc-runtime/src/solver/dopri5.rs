@@ -57,6 +57,8 @@ const D: [f64; 7] = [
     69997945.0 / 29380423.0,
 ];
 
+/// The controller's memory after a (re)start.
+const FAC_OLD_START: f64 = 1e-4;
 /// Hairer's PI controller constants.
 const BETA: f64 = 0.04;
 const SAFETY: f64 = 0.9;
@@ -66,10 +68,14 @@ const FAC_MAX: f64 = 10.0;
 pub(crate) struct Dopri5 {
     k: [Vec<f64>; 7],
     stage: Vec<f64>,
+    /// The 6th stage's state, kept only for the stiffness test.
+    stage6: Vec<f64>,
     x_new: Vec<f64>,
     err: Vec<f64>,
     dense: StepDense,
     fac_old: f64,
+    /// `fac_old^BETA`, computed once per accepted step rather than once per attempt.
+    fac_old_pow: f64,
     last_rejected: bool,
     detect_stiffness: bool,
     stiff_count: u32,
@@ -82,6 +88,11 @@ impl Dopri5 {
         Dopri5 {
             k: std::array::from_fn(|_| vec![0.0; n]),
             stage: vec![0.0; n],
+            stage6: if detect_stiffness {
+                vec![0.0; n]
+            } else {
+                Vec::new()
+            },
             x_new: vec![0.0; n],
             err: vec![0.0; n],
             dense: StepDense {
@@ -92,6 +103,7 @@ impl Dopri5 {
                 },
             },
             fac_old: 1e-4,
+            fac_old_pow: FAC_OLD_START.powf(BETA),
             last_rejected: false,
             detect_stiffness,
             stiff_count: 0,
@@ -103,7 +115,8 @@ impl Dopri5 {
     /// Hairer's test: h·|λ| ≈ h‖k7 − k6‖ / ‖x_new − stage6‖ ≥ 3.25 on 15 accepted steps
     /// (with fewer than 6 non-stiff steps in between) means the step is limited by
     /// stability, not accuracy.
-    fn stiffness_test(&mut self, h: f64, stage6: &[f64]) {
+    fn stiffness_test(&mut self, h: f64) {
+        let stage6 = &self.stage6;
         let num: f64 = self.k[6]
             .iter()
             .zip(&self.k[5])
@@ -136,7 +149,8 @@ impl Stepper for Dopri5 {
     }
 
     fn reset(&mut self) {
-        self.fac_old = 1e-4;
+        self.fac_old = FAC_OLD_START;
+        self.fac_old_pow = FAC_OLD_START.powf(BETA);
         self.last_rejected = false;
     }
 
@@ -149,19 +163,20 @@ impl Stepper for Dopri5 {
         h: f64,
         tol: &Tolerance,
     ) -> Attempt {
-        let n = x.len();
         self.k[0].copy_from_slice(f0);
-        let mut stage6 = vec![0.0; n];
         for s in 1..7 {
-            for i in 0..n {
-                let mut acc = 0.0;
-                for (j, a) in A[s].iter().enumerate().take(s) {
-                    acc += a * self.k[j][i];
-                }
-                self.stage[i] = x[i] + h * acc;
+            // One monomorphic kernel per stage, so the sum over earlier stages unrolls.
+            let (stage, k) = (&mut self.stage, &self.k);
+            match s {
+                1 => combine::<1>(stage, x, h, k, &A[1]),
+                2 => combine::<2>(stage, x, h, k, &A[2]),
+                3 => combine::<3>(stage, x, h, k, &A[3]),
+                4 => combine::<4>(stage, x, h, k, &A[4]),
+                5 => combine::<5>(stage, x, h, k, &A[5]),
+                _ => combine::<6>(stage, x, h, k, &A[6]),
             }
-            if s == 5 {
-                stage6.copy_from_slice(&self.stage);
+            if s == 5 && self.detect_stiffness {
+                self.stage6.copy_from_slice(&self.stage);
             }
             field.rhs(t + C[s] * h, &self.stage, &mut self.k[s]);
             if let Some((state, value)) = first_non_finite(&self.k[s]) {
@@ -175,27 +190,21 @@ impl Stepper for Dopri5 {
         }
         // Stage 7 is evaluated at the 5th-order solution (FSAL).
         self.x_new.copy_from_slice(&self.stage);
-        for i in 0..n {
-            let mut e = 0.0;
-            for (j, ej) in E.iter().enumerate() {
-                e += ej * self.k[j][i];
-            }
-            self.err[i] = h * e;
-        }
+        weighted_sum(&mut self.err, h, &self.k, &E);
         let err = tol.norm(&self.err, x, &self.x_new);
         let expo = 0.2 - BETA * 0.75;
         let fac11 = err.powf(expo);
         if err <= 1.0 {
-            let fac =
-                (fac11 / self.fac_old.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+            let fac = (fac11 / self.fac_old_pow / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
             let mut h_next = h / fac;
             if self.last_rejected {
                 h_next = h_next.min(h);
             }
-            self.fac_old = err.max(1e-4);
+            self.fac_old = err.max(FAC_OLD_START);
+            self.fac_old_pow = self.fac_old.powf(BETA);
             self.last_rejected = false;
             if self.detect_stiffness {
-                self.stiffness_test(h, &stage6);
+                self.stiffness_test(h);
             }
             self.store_dense(t, x, h);
             Attempt::Accepted { h_next }
@@ -236,20 +245,46 @@ impl Dopri5 {
             unreachable!("Dopri5 always stores its own dense output")
         };
         let [r1, r2, r3, r4, r5] = coeffs;
-        for i in 0..x.len() {
-            let dx = self.x_new[i] - x[i];
-            let bspl = h * self.k[0][i] - dx;
+        weighted_sum(r5, h, &self.k, &D);
+        let n = r5.len();
+        let (x, x_new, k0, k6) = (&x[..n], &self.x_new[..n], &self.k[0][..n], &self.k[6][..n]);
+        let (r1, r2, r3, r4) = (&mut r1[..n], &mut r2[..n], &mut r3[..n], &mut r4[..n]);
+        for i in 0..n {
+            let dx = x_new[i] - x[i];
+            let bspl = h * k0[i] - dx;
             r1[i] = x[i];
             r2[i] = dx;
             r3[i] = bspl;
-            r4[i] = dx - h * self.k[6][i] - bspl;
-            let mut acc = 0.0;
-            for (j, dj) in D.iter().enumerate() {
-                acc += dj * self.k[j][i];
-            }
-            r5[i] = h * acc;
+            r4[i] = dx - h * k6[i] - bspl;
         }
         self.dense.t0 = t;
         self.dense.h = h;
+    }
+}
+
+/// `out = x + h·Σ_{j<S} a_j k_j`, summed in stage order (as Hairer's code does).
+fn combine<const S: usize>(out: &mut [f64], x: &[f64], h: f64, k: &[Vec<f64>; 7], a: &[f64; 6]) {
+    let n = out.len();
+    let x = &x[..n];
+    let k: [&[f64]; S] = std::array::from_fn(|j| &k[j][..n]);
+    for i in 0..n {
+        let mut acc = 0.0;
+        for j in 0..S {
+            acc += a[j] * k[j][i];
+        }
+        out[i] = x[i] + h * acc;
+    }
+}
+
+/// `out = h·Σ_j w_j k_j` over all seven stages, summed in stage order.
+fn weighted_sum(out: &mut [f64], h: f64, k: &[Vec<f64>; 7], w: &[f64; 7]) {
+    let n = out.len();
+    let k: [&[f64]; 7] = std::array::from_fn(|j| &k[j][..n]);
+    for i in 0..n {
+        let mut acc = 0.0;
+        for j in 0..7 {
+            acc += w[j] * k[j][i];
+        }
+        out[i] = h * acc;
     }
 }

@@ -104,6 +104,15 @@ pub(crate) fn new_stepper(kind: SolverKind, n: usize, fixed_step: f64) -> Box<dy
 
 /// The first non-finite entry of `values`, if any.
 pub(crate) fn first_non_finite(values: &[f64]) -> Option<(usize, f64)> {
+    // A branch-free pass first (it runs on every stage of every step): an exponent
+    // of all ones is what makes a value infinite or NaN.
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    let any = values
+        .iter()
+        .fold(false, |acc, v| acc | (v.to_bits() & EXPONENT == EXPONENT));
+    if !any {
+        return None;
+    }
     values
         .iter()
         .position(|v| !v.is_finite())
