@@ -466,3 +466,71 @@ fn random_models_compiled_match_the_interpreter() {
         cases.len()
     );
 }
+
+/// `bgc sim --backend compiled` names a Newton failure as the interpreter does (issue
+/// #7): the flow 0.5 + t is imposed on a damper whose law f = exp(−(e − 1)²) never
+/// exceeds 1, so the loop in `damper.e` has a root until t = 0.5 and none after. Both
+/// backends exit 3 naming the loop, not the NaN it leaves, at the same time, and write
+/// the same CSV, marker line included.
+#[test]
+fn a_newton_failure_in_the_compiled_backend_names_its_loop() {
+    if !cargo_available() {
+        println!("skipped: `cargo` is not on the PATH, so the compiled backend cannot build");
+        return;
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bgc-sim-compiled-newton");
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("no_root.bg");
+    let text = "model NoRoot {\n    MSf drive (f = 0.5 + t);\n    1 j;\n    R damper { f = exp(-(e - 1)*(e - 1)) };\n    C spring (k = 1);\n    drive -> j; j -> damper; j -> spring;\n    output force = damper.e;\n    experiment { stop = 1 [s]; interval = 0.01; }\n}\n";
+    std::fs::write(&model, text).unwrap();
+    let run = |backend: &str| {
+        let out = dir.join(format!("{backend}.csv"));
+        let result = Command::new(env!("CARGO_BIN_EXE_bgc"))
+            .arg("sim")
+            .arg(&model)
+            .args(["--backend", backend, "-o"])
+            .arg(&out)
+            .env("BGC_CACHE_DIR", cache_dir())
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&result.stderr).into_owned();
+        (
+            result.status.code(),
+            stderr,
+            std::fs::read_to_string(&out).unwrap(),
+        )
+    };
+    let (code_i, stderr_i, csv_i) = run("interp");
+    let (code_c, stderr_c, csv_c) = run("compiled");
+    assert_eq!(code_i, Some(3), "interpreter: {stderr_i}");
+    assert_eq!(code_c, Some(3), "compiled: {stderr_c}");
+    let stop = |stderr: &str| -> f64 {
+        let rest = stderr
+            .split("stopped at t = ")
+            .nth(1)
+            .unwrap_or_else(|| panic!("no stop time in {stderr}"));
+        rest.split(':').next().unwrap().trim().parse().unwrap()
+    };
+    let t = stop(&stderr_c);
+    assert!((0.49..=0.51).contains(&t), "stopped at {t}: {stderr_c}");
+    assert_eq!(
+        t.to_bits(),
+        stop(&stderr_i).to_bits(),
+        "{stderr_i}\n{stderr_c}"
+    );
+    for (what, stderr) in [("interpreter", &stderr_i), ("compiled", &stderr_c)] {
+        assert!(
+            stderr.contains("the algebraic loop in `damper.e`") && !stderr.contains("NaN"),
+            "{what}: {stderr}"
+        );
+    }
+    let marker = csv_c.lines().last().unwrap();
+    assert!(
+        marker.starts_with("# incomplete: the algebraic loop in `damper.e`")
+            && marker.ends_with(&format!(" at t = {t}")),
+        "{marker}"
+    );
+    // 0, 0.01, …, 0.49 at least: the run got to the root's end before stopping.
+    assert!(csv_c.lines().count() >= 52, "{csv_c}");
+    assert!(csv_i == csv_c, "the CSVs differ:\n{csv_i}\n---\n{csv_c}");
+}

@@ -341,10 +341,7 @@ fn method(p: &mut Printer, signature: &str, code: &[Instr], out: &str, results: 
     p.line("let d = &self.derived;");
     p.line("let m = &self.modes;");
     p.line("let nw = &mut self.newton;");
-    p.code(code, false);
-    for (i, &r) in results.iter().enumerate() {
-        p.line(&format!("{out}[{i}] = {};", p.reg(r)));
-    }
+    p.stream(code, out, results);
     p.indent -= 1;
     p.line("}");
     p.line("self.note(failure, t);");

@@ -2,13 +2,14 @@
 //!
 //! Usage: `<binary> [--t-end T] [--interval DT] [--solver S] [--rtol R] [--atol A]
 //! [--max-step H] [--param N=V]… [-o OUT.csv]`. Exit codes: 0 success, 2 usage errors,
-//! 3 simulation failure (the rows computed so far are still written).
+//! 3 simulation failure (the rows computed so far are still written, then the line
+//! `# incomplete: <reason> at t = <t>`, as `bgc sim` writes it).
 
 use std::io::Write;
 use std::process::ExitCode;
 
-use bgc_model::{EXPERIMENT, Model, OUTPUT_NAMES};
-use bgc_runtime::{Options, SolverKind, Stats, simulate, write_csv};
+use bgc_model::{EXPERIMENT, Model, OUTPUT_NAMES, ROOT_ORIGINS, STATE_NAMES};
+use bgc_runtime::{Options, SimError, SolverKind, Stats, Trace, simulate, write_csv};
 
 struct Args {
     opts: Options,
@@ -73,6 +74,59 @@ fn summary(stats: &Stats, options: &Options) -> String {
     )
 }
 
+/// `bgc sim`'s `run::blame_model`: a failed Newton block makes its variables NaN on
+/// purpose and says why in `last_error` ("… at t = T"); when the run stopped on a NaN
+/// at that very time, the block's failure is the cause. An older note is not.
+fn blame_model(trace: &mut Trace, last_error: Option<&str>) {
+    let Some(note) = last_error else { return };
+    let Err(err) = &trace.status else { return };
+    let from_nan = matches!(
+        err,
+        SimError::NonFiniteState { .. } | SimError::NonFiniteDerivative { .. } | SimError::NonFiniteOutput { .. }
+    );
+    let Some((message, when)) = note.rsplit_once(" at t = ") else { return };
+    let t = err.time();
+    if from_nan && when.trim().parse::<f64>() == Ok(t) {
+        trace.status = Err(SimError::Model { t, message: message.to_string() });
+    }
+}
+
+fn name<'a>(names: &[&'a str], i: usize) -> &'a str {
+    names.get(i).copied().unwrap_or("?")
+}
+
+/// The failure in words without the time, as `bgc sim`'s `run::describe` words it.
+fn describe(err: &SimError) -> String {
+    match err {
+        SimError::NonFiniteState { state, value, .. } => format!("state `{}` became {value}", name(&STATE_NAMES, *state)),
+        SimError::NonFiniteDerivative { state, value, .. } => {
+            format!("the derivative of state `{}` became {value}", name(&STATE_NAMES, *state))
+        }
+        SimError::NonFiniteOutput { output, value, .. } => format!("output `{}` became {value}", name(&OUTPUT_NAMES, *output)),
+        SimError::StepSizeUnderflow { h, .. } => format!("step size underflow (h = {h:e})"),
+        SimError::Chattering { root, count, window, .. } => format!(
+            "event `{}` chatters ({count} events in {window:e} s) and no sliding motion exists",
+            name(&ROOT_ORIGINS, *root)
+        ),
+        SimError::Accumulation { root, count, at, .. } => format!(
+            "event `{}` chatters: {count} events with shrinking intervals accumulate at t = {at} and no sliding motion exists",
+            name(&ROOT_ORIGINS, *root)
+        ),
+        SimError::NewtonFailure { .. } => "the Newton iteration of an algebraic loop failed to converge".into(),
+        SimError::SingularMatrix { .. } => "the stiff solver's iteration matrix is singular".into(),
+        SimError::MaxSteps { max_steps, .. } => format!("maximum number of steps ({max_steps}) reached"),
+        SimError::Timeout { .. } => "time limit reached".into(),
+        SimError::Cancelled { .. } => "interrupted".into(),
+        SimError::Model { message, .. } => message.clone(),
+        // A cause added to the runtime later: its own words, less the time.
+        #[allow(unreachable_patterns)]
+        other => {
+            let text = other.to_string();
+            text.rsplit_once(" at t = ").map_or(text.clone(), |(m, _)| m.to_string())
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let args = match parse_args() {
         Ok(args) => args,
@@ -88,9 +142,13 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    let trace = simulate(&mut model, &args.opts, &mut |_| {});
+    let mut trace = simulate(&mut model, &args.opts, &mut |_| {});
+    blame_model(&mut trace, model.last_error());
     let mut csv = Vec::new();
     let written = write_csv(&mut csv, &OUTPUT_NAMES, &trace);
+    if let Err(e) = &trace.status {
+        csv.extend_from_slice(format!("# incomplete: {} at t = {}\n", describe(e), e.time()).as_bytes());
+    }
     let written = written.and_then(|()| match &args.out {
         Some(path) => std::fs::write(path, &csv),
         None => std::io::stdout().write_all(&csv),
@@ -103,8 +161,7 @@ fn main() -> ExitCode {
     match &trace.status {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let cause = model.last_error().map_or(e.to_string(), str::to_string);
-            eprintln!("error: simulation stopped at t = {}: {cause}; {} rows written", e.time(), trace.len());
+            eprintln!("error: simulation stopped at t = {}: {}; {} rows written, marked incomplete", e.time(), describe(e), trace.len());
             ExitCode::from(3)
         }
     }
