@@ -4,6 +4,7 @@
 use super::newton::{NewtonFailure, NewtonWork};
 use super::plan::{Kind, Op, Plan, Range};
 use super::program::{Block, Instr, call1, call2};
+use super::regs::Regs;
 
 /// The first Newton step that failed during a run of code (its index among Newton
 /// steps), and why.
@@ -16,19 +17,47 @@ fn truth(b: bool) -> f64 {
 /// Run `plan`, solving Newton blocks in place. A failed block leaves NaN in its
 /// variables (so the runtime's non-finite check stops the run) and is recorded in
 /// `failure` if nothing failed before.
-pub(super) fn run(
+pub(super) fn run<R: Regs + ?Sized>(
     plan: &Plan,
-    r: &mut [f64],
+    r: &mut R,
     blocks: &[Block],
     work: &mut [NewtonWork],
     failure: &mut Failure,
 ) {
+    // One flat match over every kind of op (rather than ranges and Newton first, then
+    // `exec`) so that dispatch is a single jump table.
     for op in &plan.ops {
-        match *op {
-            Op::One(Instr::Newton { block }) => newton(&blocks[block as usize], r, work, failure),
-            Op::One(ins) => exec(ins, r),
-            Op::Range(i) => range(&plan.ranges[i as usize], r),
-        }
+        let (d, v) = match *op {
+            Op::Range(i) => {
+                range(&plan.ranges[i as usize], r.slice());
+                continue;
+            }
+            Op::One(Instr::Newton { block }) => {
+                newton(&blocks[block as usize], r.slice(), work, failure);
+                continue;
+            }
+            Op::One(Instr::Copy { d, a }) => (d, r.get(a)),
+            Op::One(Instr::Neg { d, a }) => (d, -r.get(a)),
+            Op::One(Instr::Not { d, a }) => (d, truth(r.get(a) == 0.0)),
+            Op::One(Instr::Add { d, a, b }) => (d, r.get(a) + r.get(b)),
+            Op::One(Instr::Sub { d, a, b }) => (d, r.get(a) - r.get(b)),
+            Op::One(Instr::Mul { d, a, b }) => (d, r.get(a) * r.get(b)),
+            Op::One(Instr::Div { d, a, b }) => (d, r.get(a) / r.get(b)),
+            Op::One(Instr::Pow { d, a, b }) => (d, r.get(a).powf(r.get(b))),
+            Op::One(Instr::Square { d, a }) => (d, r.get(a) * r.get(a)),
+            Op::One(Instr::MulAdd { d, a, b, c }) => (d, r.get(a) * r.get(b) + r.get(c)),
+            Op::One(Instr::MulSub { d, a, b, c }) => (d, r.get(a) * r.get(b) - r.get(c)),
+            Op::One(Instr::NegMulAdd { d, a, b, c }) => (d, r.get(c) - r.get(a) * r.get(b)),
+            Op::One(Instr::Cmp { op, d, a, b }) => (d, truth(op.eval(r.get(a), r.get(b)))),
+            Op::One(Instr::And { d, a, b }) => (d, truth(r.get(a) != 0.0 && r.get(b) != 0.0)),
+            Op::One(Instr::Or { d, a, b }) => (d, truth(r.get(a) != 0.0 || r.get(b) != 0.0)),
+            Op::One(Instr::Call1 { f, d, a }) => (d, call1(f, r.get(a))),
+            Op::One(Instr::Call2 { f, d, a, b }) => (d, call2(f, r.get(a), r.get(b))),
+            Op::One(Instr::Select { d, c, a, b }) => {
+                (d, if r.get(c) != 0.0 { r.get(a) } else { r.get(b) })
+            }
+        };
+        r.set(d, v);
     }
 }
 
@@ -53,7 +82,7 @@ fn newton(b: &Block, r: &mut [f64], work: &mut [NewtonWork], failure: &mut Failu
 }
 
 /// Run code that holds no Newton instruction (a block's inner code).
-pub(super) fn run_straight(code: &[Instr], r: &mut [f64]) {
+pub(super) fn run_straight<R: Regs + ?Sized>(code: &[Instr], r: &mut R) {
     for ins in code {
         exec(*ins, r);
     }
@@ -178,42 +207,27 @@ fn map3(out: &mut [f64], a: &[f64], b: &[f64], c: &[f64], f: impl Fn(f64, f64, f
 }
 
 #[inline(always)]
-fn exec(ins: Instr, r: &mut [f64]) {
-    match ins {
-        Instr::Copy { d, a } => r[d as usize] = r[a as usize],
-        Instr::Neg { d, a } => r[d as usize] = -r[a as usize],
-        Instr::Not { d, a } => r[d as usize] = truth(r[a as usize] == 0.0),
-        Instr::Add { d, a, b } => r[d as usize] = r[a as usize] + r[b as usize],
-        Instr::Sub { d, a, b } => r[d as usize] = r[a as usize] - r[b as usize],
-        Instr::Mul { d, a, b } => r[d as usize] = r[a as usize] * r[b as usize],
-        Instr::Div { d, a, b } => r[d as usize] = r[a as usize] / r[b as usize],
-        Instr::Pow { d, a, b } => r[d as usize] = r[a as usize].powf(r[b as usize]),
-        Instr::Square { d, a } => r[d as usize] = r[a as usize] * r[a as usize],
-        Instr::MulAdd { d, a, b, c } => {
-            r[d as usize] = r[a as usize] * r[b as usize] + r[c as usize]
-        }
-        Instr::MulSub { d, a, b, c } => {
-            r[d as usize] = r[a as usize] * r[b as usize] - r[c as usize]
-        }
-        Instr::NegMulAdd { d, a, b, c } => {
-            r[d as usize] = r[c as usize] - r[a as usize] * r[b as usize]
-        }
-        Instr::Cmp { op, d, a, b } => r[d as usize] = truth(op.eval(r[a as usize], r[b as usize])),
-        Instr::And { d, a, b } => {
-            r[d as usize] = truth(r[a as usize] != 0.0 && r[b as usize] != 0.0)
-        }
-        Instr::Or { d, a, b } => {
-            r[d as usize] = truth(r[a as usize] != 0.0 || r[b as usize] != 0.0)
-        }
-        Instr::Call1 { f, d, a } => r[d as usize] = call1(f, r[a as usize]),
-        Instr::Call2 { f, d, a, b } => r[d as usize] = call2(f, r[a as usize], r[b as usize]),
-        Instr::Select { d, c, a, b } => {
-            r[d as usize] = if r[c as usize] != 0.0 {
-                r[a as usize]
-            } else {
-                r[b as usize]
-            }
-        }
+fn exec<R: Regs + ?Sized>(ins: Instr, r: &mut R) {
+    let (d, v) = match ins {
+        Instr::Copy { d, a } => (d, r.get(a)),
+        Instr::Neg { d, a } => (d, -r.get(a)),
+        Instr::Not { d, a } => (d, truth(r.get(a) == 0.0)),
+        Instr::Add { d, a, b } => (d, r.get(a) + r.get(b)),
+        Instr::Sub { d, a, b } => (d, r.get(a) - r.get(b)),
+        Instr::Mul { d, a, b } => (d, r.get(a) * r.get(b)),
+        Instr::Div { d, a, b } => (d, r.get(a) / r.get(b)),
+        Instr::Pow { d, a, b } => (d, r.get(a).powf(r.get(b))),
+        Instr::Square { d, a } => (d, r.get(a) * r.get(a)),
+        Instr::MulAdd { d, a, b, c } => (d, r.get(a) * r.get(b) + r.get(c)),
+        Instr::MulSub { d, a, b, c } => (d, r.get(a) * r.get(b) - r.get(c)),
+        Instr::NegMulAdd { d, a, b, c } => (d, r.get(c) - r.get(a) * r.get(b)),
+        Instr::Cmp { op, d, a, b } => (d, truth(op.eval(r.get(a), r.get(b)))),
+        Instr::And { d, a, b } => (d, truth(r.get(a) != 0.0 && r.get(b) != 0.0)),
+        Instr::Or { d, a, b } => (d, truth(r.get(a) != 0.0 || r.get(b) != 0.0)),
+        Instr::Call1 { f, d, a } => (d, call1(f, r.get(a))),
+        Instr::Call2 { f, d, a, b } => (d, call2(f, r.get(a), r.get(b))),
+        Instr::Select { d, c, a, b } => (d, if r.get(c) != 0.0 { r.get(a) } else { r.get(b) }),
         Instr::Newton { .. } => panic!("a Newton instruction inside a Newton block"),
-    }
+    };
+    r.set(d, v);
 }

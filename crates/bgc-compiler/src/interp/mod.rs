@@ -11,6 +11,7 @@ pub mod lower;
 pub mod newton;
 mod plan;
 pub mod program;
+mod regs;
 
 use std::collections::HashMap;
 
@@ -21,6 +22,7 @@ use exec::Failure;
 use newton::NewtonWork;
 use plan::Plan;
 use program::{Lowered, RegKind};
+use regs::{Buffer, Regs};
 
 /// A `--param` override the system cannot take.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -54,7 +56,7 @@ pub struct Program {
     plans: Plans,
     /// The first state register when they are side by side (as lowering makes them).
     state_base: Option<usize>,
-    regs: Vec<f64>,
+    regs: Buffer,
     work: Vec<NewtonWork>,
     ops: Vec<CmpOp>,
     pattern: Option<Vec<(u32, u32)>>,
@@ -90,7 +92,7 @@ impl Program {
                 Some(v) => regs[param.reg as usize] = *v,
                 None => exec::run(
                     &Plan::scalar(&param.code),
-                    &mut regs,
+                    &mut regs[..],
                     &code.blocks,
                     &mut work,
                     &mut failure,
@@ -99,7 +101,7 @@ impl Program {
         }
         exec::run(
             &Plan::scalar(&code.setup),
-            &mut regs,
+            &mut regs[..],
             &code.blocks,
             &mut work,
             &mut failure,
@@ -161,7 +163,7 @@ impl Program {
         Ok(Program {
             plans,
             state_base,
-            regs,
+            regs: Buffer::new(regs),
             work,
             ops: sys.relations.iter().map(|r| r.op).collect(),
             pattern: sys
@@ -202,38 +204,25 @@ impl Program {
         &self.code
     }
 
-    fn load(&mut self, t: f64, x: &[f64]) {
-        self.regs[self.code.time as usize] = t;
-        match self.state_base {
-            Some(base) => {
-                let n = x.len().min(self.code.states.len());
-                self.regs[base..base + n].copy_from_slice(&x[..n]);
-            }
-            None => {
-                for (&reg, &v) in self.code.states.iter().zip(x) {
-                    self.regs[reg as usize] = v;
-                }
-            }
-        }
-    }
-
-    /// Run one of the runtime programs at (t, x).
-    fn run(&mut self, t: f64, x: &[f64], which: Which) {
-        self.load(t, x);
-        let mut failure: Failure = None;
+    /// Run one of the runtime programs at (t, x) and copy its results to `out`.
+    fn eval(&mut self, t: f64, x: &[f64], which: Which, out: &mut [f64]) {
         let plan = match which {
             Which::Rhs => &self.plans.rhs,
             Which::Roots => &self.plans.roots,
             Which::Outputs => &self.plans.outputs,
             Which::Jacobian => &self.plans.jacobian,
         };
-        exec::run(
+        let parts = Parts {
+            code: &self.code,
+            state_base: self.state_base,
             plan,
-            &mut self.regs,
-            &self.code.blocks,
-            &mut self.work,
-            &mut failure,
-        );
+            work: &mut self.work,
+        };
+        // One match on the buffer per call; everything below is monomorphic.
+        let failure = match &mut self.regs {
+            Buffer::Small(r) => call(&mut **r, parts, t, x, out),
+            Buffer::Large(r) => call(&mut r[..], parts, t, x, out),
+        };
         if let Some((block, why)) = failure {
             self.last_error = Some(format!(
                 "the algebraic loop in {} {why} at t = {t}",
@@ -243,26 +232,54 @@ impl Program {
     }
 
     fn read(&self, regs: &[program::Reg], out: &mut [f64]) {
+        let values = self.regs.slice();
         for (o, &r) in out.iter_mut().zip(regs) {
-            *o = self.regs[r as usize];
+            *o = values[r as usize];
         }
     }
+}
 
-    /// Copy a program's results out of its result registers.
-    fn results(&self, which: Which, out: &mut [f64]) {
-        let plan = self.plan(which);
-        let n = out.len().min(plan.n_out);
-        out[..n].copy_from_slice(&self.regs[plan.out..plan.out + n]);
-    }
+/// Fewer states than this are loaded one by one.
+const FEW: usize = 16;
 
-    fn plan(&self, which: Which) -> &Plan {
-        match which {
-            Which::Rhs => &self.plans.rhs,
-            Which::Roots => &self.plans.roots,
-            Which::Outputs => &self.plans.outputs,
-            Which::Jacobian => &self.plans.jacobian,
+/// What a call reads besides the registers.
+struct Parts<'a> {
+    code: &'a Lowered,
+    state_base: Option<usize>,
+    plan: &'a Plan,
+    work: &'a mut [NewtonWork],
+}
+
+/// Load (t, x) into `r`, run the plan and copy its results to `out`.
+#[inline(always)]
+fn call<R: Regs + ?Sized>(r: &mut R, p: Parts<'_>, t: f64, x: &[f64], out: &mut [f64]) -> Failure {
+    r.set(p.code.time, t);
+    match p.state_base {
+        // A few states are cheaper stored one by one than through memcpy.
+        Some(base) if x.len() >= FEW => {
+            let n = x.len().min(p.code.states.len());
+            r.slice()[base..base + n].copy_from_slice(&x[..n]);
+        }
+        _ => {
+            for (&reg, &v) in p.code.states.iter().zip(x) {
+                r.set(reg, v);
+            }
         }
     }
+    let mut failure: Failure = None;
+    exec::run(p.plan, r, &p.code.blocks, p.work, &mut failure);
+    match &p.plan.gather {
+        Some(regs) => {
+            for (o, &reg) in out.iter_mut().zip(regs) {
+                *o = r.get(reg);
+            }
+        }
+        None => {
+            let n = out.len().min(p.plan.n_out);
+            out[..n].copy_from_slice(&r.slice()[p.plan.out..p.plan.out + n]);
+        }
+    }
+    failure
 }
 
 /// The first of `regs` when they are consecutive.
@@ -351,16 +368,16 @@ impl System for Program {
     }
 
     fn init_modes(&mut self, t: f64, x: &[f64]) {
-        self.run(t, x, Which::Roots);
+        self.eval(t, x, Which::Roots, &mut []);
         for (i, op) in self.ops.iter().enumerate() {
-            let g = self.regs[self.plans.roots.out + i];
-            self.regs[self.code.modes[i] as usize] = if op.holds(g) { 1.0 } else { 0.0 };
+            let g = self.regs.slice()[self.plans.roots.result(i)];
+            self.regs.slice_mut()[self.code.modes[i] as usize] =
+                if op.holds(g) { 1.0 } else { 0.0 };
         }
     }
 
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
-        self.run(t, x, Which::Rhs);
-        self.results(Which::Rhs, dx);
+        self.eval(t, x, Which::Rhs, dx);
     }
 
     fn jacobian_pattern(&self) -> Option<&[(u32, u32)]> {
@@ -368,13 +385,11 @@ impl System for Program {
     }
 
     fn jacobian(&mut self, t: f64, x: &[f64], values: &mut [f64]) {
-        self.run(t, x, Which::Jacobian);
-        self.results(Which::Jacobian, values);
+        self.eval(t, x, Which::Jacobian, values);
     }
 
     fn roots(&mut self, t: f64, x: &[f64], g: &mut [f64]) {
-        self.run(t, x, Which::Roots);
-        self.results(Which::Roots, g);
+        self.eval(t, x, Which::Roots, g);
     }
 
     fn time_events(&mut self, t0: f64, t_end: f64, out: &mut Vec<(f64, usize)>) {
@@ -394,15 +409,14 @@ impl System for Program {
     }
 
     fn mode(&self, root: usize) -> bool {
-        self.regs[self.code.modes[root] as usize] != 0.0
+        self.regs.slice()[self.code.modes[root] as usize] != 0.0
     }
 
     fn set_mode(&mut self, root: usize, value: bool) {
-        self.regs[self.code.modes[root] as usize] = if value { 1.0 } else { 0.0 };
+        self.regs.slice_mut()[self.code.modes[root] as usize] = if value { 1.0 } else { 0.0 };
     }
 
     fn outputs(&mut self, t: f64, x: &[f64], y: &mut [f64]) {
-        self.run(t, x, Which::Outputs);
-        self.results(Which::Outputs, y);
+        self.eval(t, x, Which::Outputs, y);
     }
 }

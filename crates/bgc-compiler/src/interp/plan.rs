@@ -81,15 +81,27 @@ impl Range {
 pub(super) struct Plan {
     pub ops: Vec<Op>,
     pub ranges: Vec<Range>,
-    /// The registers holding the results, side by side: `out..out + n_out`.
+    /// The registers holding the results, side by side: `out..out + n_out`, unless
+    /// `gather` is set.
     pub out: usize,
     pub n_out: usize,
+    /// Where the results are read from, one register each, when they are too few to
+    /// be worth copying side by side (each copy would be a dispatch of its own).
+    pub gather: Option<Vec<Reg>>,
     /// `(block, n, reg)`: registers `block..block + n` hold copies of `reg`, a value
     /// fixed for the whole run, filled once after setup.
     pub fills: Vec<(usize, usize, Reg)>,
 }
 
 impl Plan {
+    /// The register holding result `i`.
+    pub fn result(&self, i: usize) -> usize {
+        match &self.gather {
+            Some(regs) => regs[i] as usize,
+            None => self.out + i,
+        }
+    }
+
     /// `code` as it stands, one op per instruction (for code that runs once).
     pub fn scalar(code: &[Instr]) -> Plan {
         Plan {

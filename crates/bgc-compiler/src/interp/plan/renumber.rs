@@ -169,11 +169,11 @@ impl Renamer<'_> {
         });
     }
 
-    /// Copy the results into side-by-side registers after everything else.
+    /// Copy the results into side-by-side registers after everything else, or when
+    /// the copies form no range, read them where they are.
     fn results(&mut self, results: &[Reg]) {
-        let out = self.fresh(results.len() as u32);
-        self.plan.out = out as usize;
         self.plan.n_out = results.len();
+        let out = *self.next as Reg;
         let copies: Vec<Instr> = results
             .iter()
             .enumerate()
@@ -184,6 +184,12 @@ impl Renamer<'_> {
             .collect();
         let mut items = Vec::new();
         super::schedule::ranges(&copies, &mut items);
+        if items.iter().all(|item| matches!(item, Item::One(_))) {
+            self.plan.gather = Some(results.iter().map(|&a| self.get(a)).collect());
+            return;
+        }
+        self.fresh(results.len() as u32);
+        self.plan.out = out as usize;
         for item in items {
             match item {
                 Item::One(ins) => self.plan.ops.push(Op::One(ins)),

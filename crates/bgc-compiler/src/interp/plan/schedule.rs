@@ -5,8 +5,11 @@
 use super::{Kind, Lane, Op, Plan, Range, arity, kind_key, split};
 use crate::interp::program::{Instr, Reg};
 
-/// Fewer instructions than this of one kind stay scalar.
-const MIN_RANGE: usize = 2;
+/// Fewer instructions than this of one kind stay scalar: a range's set-up costs
+/// about as much as several scalar dispatches, so short ranges made small models
+/// slower (measured: the quarter car's three ranges of two took 200 of its 750
+/// instructions per call).
+pub(super) const MIN_RANGE: usize = 8;
 
 /// How many non-members a range's search steps over in a row before it stops.
 const MAX_MISSES: usize = 4;
@@ -36,13 +39,19 @@ pub(super) fn with_newton(
     n_regs: usize,
     next: &mut usize,
 ) -> Plan {
+    // Few results are read where they are; many are copied side by side.
+    let gather = results.len() < MIN_RANGE;
     let out = *next;
-    *next += results.len();
+    if !gather {
+        *next += results.len();
+    }
     let mut plan = Plan {
         out,
         n_out: results.len(),
+        gather: gather.then(|| results.to_vec()),
         ..Plan::default()
     };
+    let copies = if gather { &[][..] } else { results };
     let mut deps = Deps::new(n_regs.max(*next));
     let mut segment = Vec::new();
     let mut items = Vec::new();
@@ -59,7 +68,7 @@ pub(super) fn with_newton(
             }
         }
     };
-    for ins in into_slots(code, results, out as Reg) {
+    for ins in into_slots(code, copies, out as Reg) {
         if let Instr::Newton { .. } = ins {
             flush(&mut segment, &mut items, &mut plan);
             plan.ops.push(Op::One(ins));

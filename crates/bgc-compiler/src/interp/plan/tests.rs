@@ -65,11 +65,8 @@ fn run(code: &[Instr], results: &[Reg], n_regs: usize, regs: &[f64]) -> (Vec<u64
         let v = r[reg as usize];
         r[block..block + n].fill(v);
     }
-    exec::run(&p, &mut r, &[], &mut [], &mut None);
-    let out = r[p.out..p.out + p.n_out]
-        .iter()
-        .map(|v| v.to_bits())
-        .collect();
+    exec::run(&p, &mut r[..], &[], &mut [], &mut None);
+    let out = (0..p.n_out).map(|i| r[p.result(i)].to_bits()).collect();
     (out, p.ops.len())
 }
 
@@ -80,7 +77,7 @@ fn chain_plans_agree_with_the_lowered_order() {
         let mut rng = fastrand::Rng::with_seed(n as u64);
         let regs: Vec<f64> = (0..n_regs).map(|_| rng.f64() * 2.0 - 1.0).collect();
         let mut scalar = regs.clone();
-        exec::run_straight(&code, &mut scalar);
+        exec::run_straight(&code, &mut scalar[..]);
         let expected: Vec<u64> = results
             .iter()
             .map(|&r| scalar[r as usize].to_bits())
