@@ -82,7 +82,10 @@ fn main() -> ExitCode {
                 started.elapsed().as_secs_f64() * 1e9 / n as f64
             })
             .fold(f64::INFINITY, f64::min);
-        println!("{} {backend}: {best:.1} ns/rhs (min of 5 x {n})", case.name());
+        println!(
+            "{} {backend}: {best:.1} ns/rhs (min of 5 x {n})",
+            case.name()
+        );
     }
     let checksum: f64 = dx.iter().sum();
     println!("checksum {checksum:e}");
