@@ -44,19 +44,22 @@ impl Printer<'_> {
         }
     }
 
-    /// Print a straight-line program and the stores of its `results` into `out`, in
-    /// demand order: each result's instructions (those not printed yet) just before
-    /// its store, as a hand-written loop interleaves them. Operations and operands are
-    /// unchanged, so the values are bit-identical to the interpreter's; only
-    /// independent instructions move. Programs with Newton blocks keep their order
-    /// (blocks have state and report the first failure), results stored at the end.
+    /// Print a straight-line program and the stores of its `results` into `out`. With
+    /// [`SPLIT_STORES`] results or more, in demand order: each result's instructions
+    /// (those not printed yet) just before its store, as a hand-written loop
+    /// interleaves them, which keeps few values live once SLP no longer packs them.
+    /// Operations and operands are unchanged, so the values are bit-identical to the
+    /// interpreter's; only independent instructions move. Programs with Newton blocks
+    /// keep their order (blocks have state and report the first failure).
     pub fn stream(&mut self, code: &[Instr], out: &str, results: &[Reg]) {
-        let order = if code.iter().any(|i| matches!(i, Instr::Newton { .. })) {
+        let split = results.len() >= SPLIT_STORES;
+        // Small programs keep the lowering's order: with SLP free to pack them it
+        // measured faster (bicycle ~1.14x of hand, ~1.21x in demand order).
+        let order = if !split || code.iter().any(|i| matches!(i, Instr::Newton { .. })) {
             None
         } else {
             Some(demand_order(code, results, self.lowered.regs.len()))
         };
-        let split = results.len() >= SPLIT_STORES;
         let Some(order) = order else {
             self.code(code, false);
             for (k, &r) in results.iter().enumerate() {
