@@ -1,6 +1,6 @@
 //! Located events against closed-form switch times: a mode change at x = 0.5, the
 //! zeros of cos t, a bouncing ball whose guard is reset to exactly 0, a 3 ms excursion
-//! inside a 10 ms step, a 50 ms pulse at t = 5 after a long rest, and a guard hovering
+//! inside a 10 ms step (centred, and off-centre sinusoidal ones), a 50 ms pulse at t = 5 after a long rest, and a guard hovering
 //! at round-off.
 
 mod common;
@@ -310,5 +310,50 @@ fn grid_output_across_a_switch_follows_the_piecewise_solution() {
             "x({t}) = {}",
             trace.row(k)[0]
         );
+    }
+}
+
+#[test]
+fn off_centre_sinusoidal_excursions_inside_ten_ms_steps_are_caught() {
+    // g = cos(π w / P) − cos(2π (t − c) / P) with P = 20 ms, w = 3 ms is negative exactly
+    // on (c + kP − w/2, c + kP + w/2). With 10 ms steps and c at a quarter (then three
+    // quarters) of a step, no excursion holds a step's end or midpoint, where sampling
+    // starts: the lazy scan must still look inside. Ten excursions in [0, 0.2]: 20 events.
+    const P: f64 = 0.02;
+    const W: f64 = 0.003;
+    fn guard(t: f64, centre: f64) -> f64 {
+        (PI * W / P).cos() - (2.0 * PI * (t - centre) / P).cos()
+    }
+    for centre in [0.0025, 0.0075] {
+        let mut sys = Switched {
+            x0: vec![0.0],
+            modes: vec![false],
+            rhs: |_t: f64, _x: &[f64], _m: &[bool], dx: &mut [f64]| dx[0] = 1.0,
+            guards: if centre == 0.0025 {
+                |t: f64, _x: &[f64], _m: &[bool], g: &mut [f64]| g[0] = guard(t, 0.0025)
+            } else {
+                |t: f64, _x: &[f64], _m: &[bool], g: &mut [f64]| g[0] = guard(t, 0.0075)
+            },
+            on_event: flip_modes,
+            time_events: vec![],
+        };
+        let opts = Options {
+            max_step: Some(0.01),
+            initial_step: Some(0.01),
+            ..options(SolverKind::Dopri5, 0.2, 1e-8, 1e-10)
+        };
+        let trace = simulate(&mut sys, &opts, &mut |_| {});
+        assert_eq!(trace.status, Ok(()));
+        assert_eq!(
+            trace.events.len(),
+            20,
+            "centre {centre}: {:?}",
+            trace.events
+        );
+        for (k, pair) in trace.events.chunks(2).enumerate() {
+            let middle = centre + k as f64 * P;
+            assert!((pair[0].t - (middle - W / 2.0)).abs() < 1e-9 && !pair[0].rising);
+            assert!((pair[1].t - (middle + W / 2.0)).abs() < 1e-9 && pair[1].rising);
+        }
     }
 }
