@@ -7,6 +7,7 @@
 //! it did, so results stay bit-identical to the lowered order (which the code
 //! generator prints). Newton instructions are barriers: nothing moves across them.
 
+mod fuse;
 mod renumber;
 mod schedule;
 
@@ -213,7 +214,9 @@ pub(super) fn plan(code: &[Instr], results: &[Reg], persistent: &[bool], next: &
         return schedule::with_newton(code, results, persistent.len(), next);
     }
     let items = schedule::items(code, persistent.len());
-    renumber::renumber(&items, results, persistent, next)
+    let mut plan = renumber::renumber(&items, results, persistent, next);
+    fuse::fuse(&mut plan);
+    plan
 }
 
 #[cfg(test)]

@@ -111,3 +111,55 @@ fn newton_blocks_are_barriers() {
         .position(|op| matches!(op, Op::One(Instr::Newton { .. })));
     assert_eq!(position, Some(1));
 }
+
+/// Registers 0..4 are inputs; `p * q` feeding one `+`/`-` is fused, a product read
+/// twice, one that is a result and `c + p * q` (no instruction keeps that order) are not.
+#[test]
+fn single_use_products_fold_into_their_reader() {
+    let code = [
+        Instr::Mul { d: 5, a: 0, b: 1 },
+        Instr::Add { d: 6, a: 5, b: 2 },
+        Instr::Mul { d: 7, a: 1, b: 2 },
+        Instr::Sub { d: 8, a: 7, b: 3 },
+        Instr::Mul { d: 9, a: 2, b: 3 },
+        Instr::Sub { d: 10, a: 0, b: 9 },
+        // Read twice.
+        Instr::Mul { d: 11, a: 3, b: 4 },
+        Instr::Add {
+            d: 12,
+            a: 11,
+            b: 11,
+        },
+        // A result itself.
+        Instr::Mul { d: 13, a: 0, b: 4 },
+        Instr::Sub { d: 14, a: 13, b: 1 },
+        // `c + p * q`.
+        Instr::Mul { d: 15, a: 2, b: 4 },
+        Instr::Add { d: 16, a: 1, b: 15 },
+    ];
+    let results = [6, 8, 10, 12, 13, 14, 16];
+    let regs = [0.3, -1.7, 2.9, 1e-3, -4.1];
+    let mut scalar = regs.to_vec();
+    scalar.resize(17, 0.0);
+    exec::run_straight(&code, &mut scalar[..]);
+    let expected: Vec<u64> = results
+        .iter()
+        .map(|&r| scalar[r as usize].to_bits())
+        .collect();
+    // The values worked out by hand, each product rounded before the sum.
+    let by_hand = [
+        0.3 * -1.7 + 2.9,
+        -1.7 * 2.9 - 1e-3,
+        0.3 - 2.9 * 1e-3,
+        1e-3 * -4.1 + 1e-3 * -4.1,
+        0.3 * -4.1,
+        0.3 * -4.1 - -1.7,
+        -1.7 + 2.9 * -4.1,
+    ];
+    let by_hand: Vec<u64> = by_hand.iter().map(|v: &f64| v.to_bits()).collect();
+    assert_eq!(expected, by_hand);
+    let (got, ops) = run(&code, &results, 17, &regs);
+    assert_eq!(got, expected);
+    // Three products folded away: 12 instructions in 9 ops.
+    assert_eq!(ops, 9);
+}
