@@ -36,3 +36,36 @@ fn a_model_without_states_runs_with_every_solver() {
         }
     }
 }
+
+/// `pipeline` target, session 3 (timeout after 3 s): the R043 doubling tree with `A3`
+/// misspelt `Aif3`, so every capsule from `A4` up holds only instances of an unknown
+/// capsule. The size prediction counted elements only, found none, and flattening
+/// built 2^37 empty instances with an unknown-name diagnostic each. Instances and
+/// unknown declarations now count too: `A40` is refused (R043, 2^38 − 2 of them) before
+/// it is flattened, with no flood of diagnostics.
+#[test]
+fn a_doubling_tree_of_unknown_capsules_is_refused_before_flattening() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data/fuzz/timeout_unknown_capsule_tree.bg");
+    let text = std::fs::read_to_string(path).expect("the fuzz input");
+    let compiled = compile_text(&text);
+    assert!(compiled.system.is_none());
+    let codes: Vec<&str> = compiled.diags.iter().map(|d| d.code).collect();
+    assert!(codes.contains(&"R043"), "{codes:?}");
+    assert!(
+        codes.len() <= 10,
+        "a flood of {} diagnostics: {codes:?}",
+        codes.len()
+    );
+    let too_large = compiled
+        .diags
+        .iter()
+        .find(|d| d.code == "R043")
+        .expect("R043");
+    // A4 = 2 unknown declarations; A(k+1) = 2 + 2·A(k): A40 = 2^38 − 2 per instance.
+    assert!(
+        too_large.message.contains(&format!("{}", (1u64 << 38) - 2)),
+        "{}",
+        too_large.message
+    );
+}

@@ -666,7 +666,7 @@ impl<'a> Flattener<'a> {
     /// repeat the same message.
     fn too_large(&mut self, scope: ScopeId, decl: &ast::Decl, capsule: CapsuleRef) -> bool {
         let size = self.sizes.of(self.modules, capsule);
-        let before = self.graph.elements.len() as u64;
+        let before = (self.graph.elements.len() + self.graph.instances.len()) as u64;
         if before.saturating_add(size) <= MAX_ELEMENTS {
             return false;
         }
@@ -692,14 +692,16 @@ impl<'a> Flattener<'a> {
             codes::MODEL_TOO_LARGE,
             decl.name.span,
             format!(
-                "instance `{instance}` would flatten to {size} elements, taking the model past the cap of {MAX_ELEMENTS}"
+                "instance `{instance}` would flatten to {size} elements and capsule instances, taking the model past the cap of {MAX_ELEMENTS}"
             ),
         )
         .with_note(format!(
-            "capsule path of the bulk of its {size} elements: {path}"
+            "capsule path of the bulk of them: {path}"
         ));
         if before > 0 {
-            diag = diag.with_note(format!("the model holds {before} elements before it"));
+            diag = diag.with_note(format!(
+                "the model holds {before} elements and instances before it"
+            ));
         }
         self.diags.push(diag.with_hint(
             "each instance copies its capsule's elements; check for a capsule that holds several instances of the one below it",

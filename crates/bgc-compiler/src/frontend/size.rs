@@ -1,6 +1,6 @@
-//! Predicting how many elements a capsule flattens to, before flattening it: a capsule
-//! tree that doubles at each level (A2 holds two A1, …, A40 two A39) would otherwise
-//! try to build 2^40 elements and run out of memory instead of saying why.
+//! Predicting how many elements and instances a capsule flattens to, before flattening
+//! it: a capsule tree that doubles at each level (A2 holds two A1, …, A40 two A39)
+//! would otherwise try to build 2^40 of them and run out of memory instead of saying why.
 
 use std::collections::HashMap;
 
@@ -9,7 +9,8 @@ use bgc_parser::ast::Stmt;
 use super::flatten::builtin_kind;
 use super::imports::{ItemRef, Modules};
 
-/// The most elements one flattened model may hold (R043 above it). The largest model
+/// The most elements and capsule instances one flattened model may hold (R043 above
+/// it). The largest model
 /// we benchmark, the 10^5-cell chain, has 0.6 million; ten million leaves a factor
 /// of about 16 for bigger real models while the front end's tables (~0.5 kB per
 /// element with names, laws and scope entries) still fit in a few GB, and a model of
@@ -34,8 +35,8 @@ struct Frame {
 }
 
 impl Sizes {
-    /// How many elements an instance of `capsule` flattens to, nested instances
-    /// included. A capsule on its own instantiation path counts as empty: the cycle is
+    /// How many elements and instances an instance of `capsule` flattens to, nested
+    /// instances included (the instance itself is counted by its parent). A capsule on its own instantiation path counts as empty: the cycle is
     /// reported by flattening (R023), and an undercount never refuses a model wrongly.
     /// The walk keeps its own stack, so deep nesting cannot exhaust the thread's.
     pub fn of(&mut self, modules: &Modules, capsule: CapsuleRef) -> u64 {
@@ -60,8 +61,13 @@ impl Sizes {
             };
             frame.next_stmt += 1;
             let Stmt::Decl(decl) = stmt else { continue };
+            // Every declaration costs one unit: an element, or an instance (its scope
+            // and record, plus what its capsule holds), or a declaration of an unknown
+            // kind (a diagnostic each time it is flattened). Counting only elements let
+            // a doubling tree of capsules that hold nothing but unknown names through:
+            // 2^37 empty instances and as many diagnostics.
+            frame.count = frame.count.saturating_add(1);
             if builtin_kind(&decl.kind.name).is_some() {
-                frame.count = frame.count.saturating_add(1);
                 continue;
             }
             let Some(ItemRef::Component { module, index }) = modules.item(module, &decl.kind.name)
