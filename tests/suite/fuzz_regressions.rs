@@ -69,3 +69,25 @@ fn a_doubling_tree_of_unknown_capsules_is_refused_before_flattening() {
         too_large.message
     );
 }
+
+/// `pipeline` target, session 3 (timeout after 3 s): the doubling tree cut to A24…A40
+/// with `A23` unknown. The tree is under the size cap (A40 = 2^18 − 2 units), but each
+/// of the 2^16 `A24` instances reported R015 for both of its `A23`s, with a
+/// did-you-mean search each: 131,072 diagnostics. A mistake in a capsule's text is now
+/// reported once per place in the text: one R015 for each of the two declarations.
+#[test]
+fn an_unknown_kind_in_a_capsule_of_65536_instances_is_reported_once_per_declaration() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data/fuzz/timeout_unknown_kind_per_instance.bg");
+    let text = std::fs::read_to_string(path).expect("the fuzz input");
+    let compiled = compile_text(&text);
+    assert!(compiled.system.is_none());
+    let codes: Vec<&str> = compiled.diags.iter().map(|d| d.code).collect();
+    assert_eq!(codes, ["R015", "R015"], "{codes:?}");
+    let lines: Vec<u32> = compiled
+        .diags
+        .iter()
+        .map(|d| d.primary.span.start)
+        .collect();
+    assert_ne!(lines[0], lines[1], "the two declarations `A23 a; A23 b;`");
+}

@@ -70,6 +70,9 @@ pub struct Flattener<'a> {
     sizes: Sizes,
     /// An instance was refused for crossing [`MAX_ELEMENTS`] (reported once).
     refused_large: bool,
+    /// Kind names already reported unknown (R015), by span: a capsule body is
+    /// flattened once per instance, and its text's mistake is reported once.
+    unknown_kinds: HashSet<Span>,
 }
 
 /// The built-in kind spelled `name`, if it is one.
@@ -130,6 +133,7 @@ impl<'a> Flattener<'a> {
             active: Vec::new(),
             sizes: Sizes::default(),
             refused_large: false,
+            unknown_kinds: HashSet::new(),
         }
     }
 
@@ -560,6 +564,9 @@ impl<'a> Flattener<'a> {
                 return Entry::Broken;
             }
             None => {
+                if !self.unknown_kinds.insert(kind.span) {
+                    return Entry::Broken;
+                }
                 let capsules: Vec<&str> = self.modules.modules[module]
                     .items
                     .iter()

@@ -79,8 +79,19 @@ fn flatten(
     params::order_params(&mut flattener.graph, &mut flattener.diags);
     flattener.lower_experiment(scope);
     flattener.check_orientation();
-    diags.append(&mut flattener.diags);
+    diags.extend(distinct(std::mem::take(&mut flattener.diags)));
     flattener.graph
+}
+
+/// The diagnostics without repeats: a mistake in a capsule's text is met once per
+/// instance, and a capsule instantiated 2^16 times must not print it 2^16 times.
+/// Two diagnostics repeat each other when code, primary span and message agree.
+fn distinct(diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    let mut seen = std::collections::HashSet::new();
+    diags
+        .into_iter()
+        .filter(|d| seen.insert((d.code, d.primary.span, d.message.clone())))
+        .collect()
 }
 
 /// Statements above which the syntax trees are freed on a thread of their own.
