@@ -89,10 +89,32 @@ pub fn write_table_file(path: &Path, table: &Table) -> io::Result<()> {
 
 /// Write through a temporary file in the same folder, then rename it over `path`, so
 /// readers see either the old file or the whole new one, never a partial write.
+///
+/// A path that names something other than a regular file or a folder (`/dev/null`, a
+/// FIFO, a terminal) is written in place: renaming over it would replace the device
+/// with a regular file, and for `-o /dev/null` run as root that breaks every program
+/// on the machine that reads or writes `/dev/null` afterwards. A symbolic link is
+/// followed, so the file it points to is replaced, not the link.
 pub fn write_atomically(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> io::Result<()>,
 ) -> io::Result<()> {
+    if let Ok(meta) = std::fs::metadata(path)
+        && !meta.is_file()
+        && !meta.is_dir()
+    {
+        let mut out = io::BufWriter::new(std::fs::OpenOptions::new().write(true).open(path)?);
+        fill(&mut out)?;
+        return out.flush();
+    }
+    let resolved;
+    let path = match std::fs::symlink_metadata(path) {
+        Ok(meta) if meta.file_type().is_symlink() => {
+            resolved = std::fs::canonicalize(path)?;
+            resolved.as_path()
+        }
+        _ => path,
+    };
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
@@ -118,6 +140,55 @@ pub fn write_atomically(
 
 #[cfg(test)]
 mod tests {
+    /// `-o /dev/null` must leave `/dev/null` a device. Tested on a FIFO, which is
+    /// safe to create in a temporary folder: the rename would have replaced it too.
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_is_written_in_place_and_stays_a_fifo() {
+        use std::io::Read;
+        use std::os::unix::fs::FileTypeExt;
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("pipe");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if !made.is_ok_and(|s| s.success()) {
+            eprintln!("mkfifo not available: skipped");
+            return;
+        }
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || {
+                let mut text = String::new();
+                std::fs::File::open(&fifo)
+                    .unwrap()
+                    .read_to_string(&mut text)
+                    .unwrap();
+                text
+            })
+        };
+        super::write_atomically(&fifo, |w| w.write_all(b"t,x\n0,1\n")).unwrap();
+        assert_eq!(reader.join().unwrap(), "t,x\n0,1\n");
+        let kind = std::fs::symlink_metadata(&fifo).unwrap().file_type();
+        assert!(kind.is_fifo(), "replaced by {kind:?}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symlink_is_followed_and_its_target_replaced() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("real.csv");
+        let link = dir.path().join("link.csv");
+        std::fs::write(&target, "old").unwrap();
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        super::write_atomically(&link, |w| w.write_all(b"new")).unwrap();
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "new");
+    }
+
     use super::*;
 
     fn table(incomplete: Option<Incomplete>) -> Table {
