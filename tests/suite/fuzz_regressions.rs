@@ -41,7 +41,7 @@ fn a_model_without_states_runs_with_every_solver() {
 /// misspelt `Aif3`, so every capsule from `A4` up holds only instances of an unknown
 /// capsule. The size prediction counted elements only, found none, and flattening
 /// built 2^37 empty instances with an unknown-name diagnostic each. Instances and
-/// unknown declarations now count too: `A40` is refused (R043, 2^38 − 2 of them) before
+/// unknown declarations now count too: `A40` is refused (R043) before
 /// it is flattened, with no flood of diagnostics.
 #[test]
 fn a_doubling_tree_of_unknown_capsules_is_refused_before_flattening() {
@@ -62,9 +62,11 @@ fn a_doubling_tree_of_unknown_capsules_is_refused_before_flattening() {
         .iter()
         .find(|d| d.code == "R043")
         .expect("R043");
-    // A4 = 2 unknown declarations; A(k+1) = 2 + 2·A(k): A40 = 2^38 − 2 per instance.
+    // A4 = 2 unknown declarations; A(k+1) = 2·(16 + A(k)): A40 = 34·2^36 − 32.
     assert!(
-        too_large.message.contains(&format!("{}", (1u64 << 38) - 2)),
+        too_large
+            .message
+            .contains(&format!("{}", 34 * (1u64 << 36) - 32)),
         "{}",
         too_large.message
     );
@@ -90,4 +92,27 @@ fn an_unknown_kind_in_a_capsule_of_65536_instances_is_reported_once_per_declarat
         .map(|d| d.primary.span.start)
         .collect();
     assert_ne!(lines[0], lines[1], "the two declarations `A23 a; A23 b;`");
+}
+
+/// `pipeline` target, session 3 (timeout after 3 s): the doubling tree with `A9`…`A19`
+/// erased, so `A20` names an unknown `A19`. Counting an instance like an element, A40
+/// came to 2^22 − 2, under the cap, and flattening its 2^21 empty instances took 20.8 s
+/// and 1.2 GB. An instance now counts 16 (`INSTANCE_COST`): A20 = 2, A(k+1) = 2·(16 +
+/// A(k)), so A40 = 34·2^20 − 32 = 35,651,552, past the cap, refused before flattening.
+#[test]
+fn a_tree_of_two_million_empty_instances_is_refused_before_flattening() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data/fuzz/timeout_empty_instances_under_the_element_cap.bg");
+    let text = std::fs::read_to_string(path).expect("the fuzz input");
+    let compiled = compile_text(&text);
+    let too_large = compiled
+        .diags
+        .iter()
+        .find(|d| d.code == "R043")
+        .expect("R043");
+    assert!(
+        too_large.message.contains("35651552"),
+        "{}",
+        too_large.message
+    );
 }

@@ -53,6 +53,6 @@ codes! {
     PORT_IN_MODEL = "R040": "a model declares a power port";
     DUPLICATE_EXPERIMENT = "R041": "a model has more than one experiment block, or repeats a setting";
     NOT_CONSTANT_INITIAL = "R042": "an initial state value reads time, a signal or a variable";
-    MODEL_TOO_LARGE = "R043": "a capsule instance would flatten to more elements and instances than the cap";
+    MODEL_TOO_LARGE = "R043": "a capsule instance would flatten past the model-size cap (elements, 16 per instance)";
     SHADOWED_NAME = "R044": "a bare `e`, `f`, `p` or `q` in a law names the element's variable, not the value of that name (warning)";
 }

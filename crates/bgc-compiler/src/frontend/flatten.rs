@@ -11,7 +11,7 @@ use super::codes;
 use super::imports::{ItemRef, Modules};
 use super::names::{did_you_mean, or_list};
 use super::scope::{ElementBonds, Entry, Link, NameMap, PortSlot, Scope, ScopeId};
-use super::size::{CapsuleRef, MAX_ELEMENTS, Sizes};
+use super::size::{CapsuleRef, INSTANCE_COST, MAX_ELEMENTS, Sizes};
 use crate::graph::{
     BondGraph, Element, ElementKind, Expr, Instance, InstanceId, Param, ParamId, Signal, SignalId,
     SignalKind,
@@ -673,7 +673,8 @@ impl<'a> Flattener<'a> {
     /// repeat the same message.
     fn too_large(&mut self, scope: ScopeId, decl: &ast::Decl, capsule: CapsuleRef) -> bool {
         let size = self.sizes.of(self.modules, capsule);
-        let before = (self.graph.elements.len() + self.graph.instances.len()) as u64;
+        let before = (self.graph.elements.len() as u64)
+            .saturating_add((self.graph.instances.len() as u64).saturating_mul(INSTANCE_COST));
         if before.saturating_add(size) <= MAX_ELEMENTS {
             return false;
         }
@@ -699,16 +700,14 @@ impl<'a> Flattener<'a> {
             codes::MODEL_TOO_LARGE,
             decl.name.span,
             format!(
-                "instance `{instance}` would flatten to {size} elements and capsule instances, taking the model past the cap of {MAX_ELEMENTS}"
+                "instance `{instance}` would flatten to a size of {size} (an element counts 1, a capsule instance {INSTANCE_COST}), past the cap of {MAX_ELEMENTS}"
             ),
         )
         .with_note(format!(
             "capsule path of the bulk of them: {path}"
         ));
         if before > 0 {
-            diag = diag.with_note(format!(
-                "the model holds {before} elements and instances before it"
-            ));
+            diag = diag.with_note(format!("the model has a size of {before} before it"));
         }
         self.diags.push(diag.with_hint(
             "each instance copies its capsule's elements; check for a capsule that holds several instances of the one below it",

@@ -17,6 +17,12 @@ use super::imports::{ItemRef, Modules};
 /// this size would already take minutes in the later stages.
 pub const MAX_ELEMENTS: u64 = 10_000_000;
 
+/// What one capsule instance counts against [`MAX_ELEMENTS`]: its scope, name maps and
+/// record cost about 16 elements' worth of time and memory (measured: 2^21 empty
+/// instances took 20.8 s and 1.2 GB to flatten, counted as one each they passed the
+/// cap).
+pub const INSTANCE_COST: u64 = 16;
+
 /// A capsule by (module, item index).
 pub type CapsuleRef = (usize, usize);
 
@@ -61,23 +67,25 @@ impl Sizes {
             };
             frame.next_stmt += 1;
             let Stmt::Decl(decl) = stmt else { continue };
-            // Every declaration costs one unit: an element, or an instance (its scope
-            // and record, plus what its capsule holds), or a declaration of an unknown
-            // kind (a diagnostic each time it is flattened). Counting only elements let
-            // a doubling tree of capsules that hold nothing but unknown names through:
-            // 2^37 empty instances and as many diagnostics.
-            frame.count = frame.count.saturating_add(1);
+            // An element costs one unit, an instance INSTANCE_COST plus what its capsule
+            // holds, a declaration of an unknown kind one (a diagnostic each time it is
+            // flattened). Counting only elements let a doubling tree of capsules that
+            // hold nothing but unknown names through: 2^37 empty instances.
             if builtin_kind(&decl.kind.name).is_some() {
+                frame.count = frame.count.saturating_add(1);
                 continue;
             }
             let Some(ItemRef::Component { module, index }) = modules.item(module, &decl.kind.name)
             else {
+                frame.count = frame.count.saturating_add(1);
                 continue;
             };
             let child = (module, index);
             if !modules.component(module, index).is_capsule {
+                frame.count = frame.count.saturating_add(1);
                 continue;
             }
+            frame.count = frame.count.saturating_add(INSTANCE_COST);
             if let Some(&size) = self.known.get(&child) {
                 frame.count = frame.count.saturating_add(size);
             } else if !stack.iter().any(|f| f.capsule == child) {

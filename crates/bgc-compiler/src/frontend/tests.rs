@@ -727,8 +727,8 @@ fn capsule_tree(n: usize, copies: usize) -> String {
 
 #[test]
 fn a_capsule_tree_past_the_element_cap_is_refused_before_flattening() {
-    // A40 of a doubling tree: A1 holds 2 elements and A(k) = 2·A(k-1) + 2 (two
-    // instances), so A40 = 2^41 − 2 elements and instances.
+    // A40 of a doubling tree: A1 holds 2 elements and A(k) = 2·(16 + A(k-1)) (two
+    // instances at 16 each), so A40 = 34·2^39 − 32.
     let mut main = String::from("capsule A1 { 1 j; R r (r = 1); j -> r; }\n");
     for k in 2..=40 {
         main.push_str(&format!("capsule A{k} {{ A{0} a; A{0} b; }}\n", k - 1));
@@ -737,14 +737,14 @@ fn a_capsule_tree_past_the_element_cap_is_refused_before_flattening() {
     check_diags(
         &main,
         expect![[r#"
-            R043 41:15 instance `x` would flatten to 2199023255550 elements and capsule instances, taking the model past the cap of 10000000
+            R043 41:15 instance `x` would flatten to a size of 18691697672160 (an element counts 1, a capsule instance 16), past the cap of 10000000
         "#]],
     );
-    // A(k) = 3·A(k-1) + 3 instances + 1 junction from A1 = 2, so A(k) = 4·3^(k-1) − 2:
-    // A14 = 6377290 fits, A15 = 19131874 does not; the model's own four elements come
+    // A(k) = 3·(16 + A(k-1)) + 1 junction from A1 = 2, so A(k) = 26.5·3^(k-1) − 24.5:
+    // A12 = 4694371 fits, A13 = 14083162 does not; the model's own four elements come
     // first.
-    let mut main = capsule_tree(15, 3);
-    main.push_str("model M { Se s (e = 1); 1 j; R r (r = 1); 0 k; s -> j -> k -> r; A15 big; }\n");
+    let mut main = capsule_tree(13, 3);
+    main.push_str("model M { Se s (e = 1); 1 j; R r (r = 1); 0 k; s -> j -> k -> r; A13 big; }\n");
     let (graph, _) = run(&main, &[], None);
     assert!(graph.is_none());
     let mut world = MemoryWorld::new();
@@ -756,13 +756,13 @@ fn a_capsule_tree_past_the_element_cap_is_refused_before_flattening() {
     assert_eq!(diag.code, "R043");
     assert_eq!(
         diag.message,
-        "instance `big` would flatten to 19131874 elements and capsule instances, taking the model past the cap of 10000000"
+        "instance `big` would flatten to a size of 14083162 (an element counts 1, a capsule instance 16), past the cap of 10000000"
     );
     assert_eq!(
         diag.notes,
         [
-            "capsule path of the bulk of them: `A15` → 3 × `A14` → 3 × `A13` → 3 × `A12` → 3 × `A11` → … → 3 × `A2` → 3 × `A1`",
-            "the model holds 4 elements and instances before it",
+            "capsule path of the bulk of them: `A13` → 3 × `A12` → 3 × `A11` → 3 × `A10` → 3 × `A9` → … → 3 × `A2` → 3 × `A1`",
+            "the model has a size of 4 before it",
         ]
     );
     // 2^70 saturates: the count is a lower bound, still far past the cap.
@@ -771,7 +771,7 @@ fn a_capsule_tree_past_the_element_cap_is_refused_before_flattening() {
     check_diags(
         &main,
         expect![[r#"
-            R043 71:15 instance `x` would flatten to 18446744073709551615 elements and capsule instances, taking the model past the cap of 10000000
+            R043 71:15 instance `x` would flatten to a size of 18446744073709551615 (an element counts 1, a capsule instance 16), past the cap of 10000000
         "#]],
     );
 }
