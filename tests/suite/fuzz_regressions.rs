@@ -5,6 +5,14 @@ use bgc_compiler::interp::Program;
 use bgc_runtime::{Options, SolverKind, simulate};
 use bgc_tests::compile::compile_text;
 
+/// A fuzzer's input kept in `tests/data/fuzz/`.
+fn fuzz_input(name: &str) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data/fuzz")
+        .join(name);
+    std::fs::read_to_string(path).expect("the fuzz input")
+}
+
 /// `interp` target, input `=A`: a generated model with no storage element (a source
 /// into a resistor) made the implicit solvers factor a 0×0 iteration matrix, and
 /// nalgebra's LU solve panicked. Every solver must now run it; f = e / r = 1 / 2.
@@ -45,9 +53,7 @@ fn a_model_without_states_runs_with_every_solver() {
 /// it is flattened, with no flood of diagnostics.
 #[test]
 fn a_doubling_tree_of_unknown_capsules_is_refused_before_flattening() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("data/fuzz/timeout_unknown_capsule_tree.bg");
-    let text = std::fs::read_to_string(path).expect("the fuzz input");
+    let text = fuzz_input("timeout_unknown_capsule_tree.bg");
     let compiled = compile_text(&text);
     assert!(compiled.system.is_none());
     let codes: Vec<&str> = compiled.diags.iter().map(|d| d.code).collect();
@@ -79,9 +85,7 @@ fn a_doubling_tree_of_unknown_capsules_is_refused_before_flattening() {
 /// reported once per place in the text: one R015 for each of the two declarations.
 #[test]
 fn an_unknown_kind_in_a_capsule_of_65536_instances_is_reported_once_per_declaration() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("data/fuzz/timeout_unknown_kind_per_instance.bg");
-    let text = std::fs::read_to_string(path).expect("the fuzz input");
+    let text = fuzz_input("timeout_unknown_kind_per_instance.bg");
     let compiled = compile_text(&text);
     assert!(compiled.system.is_none());
     let codes: Vec<&str> = compiled.diags.iter().map(|d| d.code).collect();
@@ -101,9 +105,7 @@ fn an_unknown_kind_in_a_capsule_of_65536_instances_is_reported_once_per_declarat
 /// A(k)), so A40 = 34·2^20 − 32 = 35,651,552, past the cap, refused before flattening.
 #[test]
 fn a_tree_of_two_million_empty_instances_is_refused_before_flattening() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("data/fuzz/timeout_empty_instances_under_the_element_cap.bg");
-    let text = std::fs::read_to_string(path).expect("the fuzz input");
+    let text = fuzz_input("timeout_empty_instances_under_the_element_cap.bg");
     let compiled = compile_text(&text);
     let too_large = compiled
         .diags
