@@ -19,6 +19,11 @@ mod tests;
 pub use chain_text::chain_model;
 pub use pipeline::{Case, compile, interpreter, options};
 
+/// mimalloc rather than the system allocator: the front end allocates many small
+/// objects per element (see the workspace Cargo.toml for the measurement).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The bundled models (models/*.bg), by file stem, embedded at compile time.
 pub const MODELS: [(&str, &str); 15] = [
     ("bicycle", include_str!("../../models/bicycle.bg")),

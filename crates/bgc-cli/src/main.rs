@@ -8,6 +8,11 @@ use bgc_cli::commands;
 use bgc_cli::error::CliError;
 use clap::Parser;
 
+/// mimalloc rather than the system allocator: the front end allocates many small
+/// objects per element (see the workspace Cargo.toml for the measurement).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     // clap prints its own usage errors and exits with code 2.
     let cli = Cli::parse().with_dash_as_stdout();

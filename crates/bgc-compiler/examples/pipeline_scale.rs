@@ -20,6 +20,11 @@ mod chain;
 
 use chain::chain_model;
 
+/// mimalloc rather than the system allocator: the front end allocates many small
+/// objects per element (see the workspace Cargo.toml for the measurement).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// CPU time of this thread so far, when the kernel tells it.
 fn thread_cpu() -> Option<Duration> {
     let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;

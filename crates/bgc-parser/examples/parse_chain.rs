@@ -6,6 +6,11 @@ use std::time::{Duration, Instant};
 
 use bgc_parser::{FileId, Source, parse};
 
+/// mimalloc rather than the system allocator: the front end allocates many small
+/// objects per element (see the workspace Cargo.toml for the measurement).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The chain's text; the tests crate depends on this one, so the file is included.
 #[path = "../../../tests/src/chain.rs"]
 mod chain;
