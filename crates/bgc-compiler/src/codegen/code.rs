@@ -3,7 +3,9 @@
 
 use std::fmt::Write;
 
+use super::lazy::{self, Arms};
 use super::mangle::float_literal;
+use super::order::{Item, demand_order};
 use crate::interp::program::{Instr, Lowered, Reg, RegKind};
 use crate::ode::Func;
 
@@ -48,31 +50,67 @@ impl Printer<'_> {
     /// [`SPLIT_STORES`] results or more, in demand order: each result's instructions
     /// (those not printed yet) just before its store, as a hand-written loop
     /// interleaves them, which keeps few values live once SLP no longer packs them.
+    /// Instructions only one arm of a select reads are computed in that arm
+    /// ([`lazy`]).
     /// Operations and operands are unchanged, so the values are bit-identical to the
     /// interpreter's; only independent instructions move. Programs with Newton blocks
     /// keep their order (blocks have state and report the first failure).
     pub fn stream(&mut self, code: &[Instr], out: &str, results: &[Reg]) {
         let split = results.len() >= SPLIT_STORES;
-        // Small programs keep the lowering's order: with SLP free to pack them it
-        // measured faster (bicycle ~1.14x of hand, ~1.21x in demand order).
-        let order = if !split || code.iter().any(|i| matches!(i, Instr::Newton { .. })) {
-            None
-        } else {
-            Some(demand_order(code, results, self.lowered.regs.len()))
-        };
-        let Some(order) = order else {
+        if code.iter().any(|i| matches!(i, Instr::Newton { .. })) {
             self.code(code, false);
             for (k, &r) in results.iter().enumerate() {
                 self.store(out, k, r, split);
             }
             return;
+        }
+        let n_regs = self.lowered.regs.len();
+        // Small programs keep the lowering's order: with SLP free to pack them it
+        // measured faster (bicycle ~1.14x of hand, ~1.21x in demand order).
+        let order: Vec<Item> = if split {
+            demand_order(code, results, n_regs)
+        } else {
+            let instrs = (0..code.len()).map(Item::Instr);
+            instrs.chain((0..results.len()).map(Item::Store)).collect()
         };
+        let arms = lazy::arms(code, results, n_regs);
         for item in order {
             match item {
-                Item::Instr(i) => self.code(&code[i..=i], false),
+                Item::Instr(i) if arms.owner[i].is_none() => self.lazy_instr(code, i, &arms),
+                // Printed inside its select's arm.
+                Item::Instr(_) => {}
                 Item::Store(k) => self.store(out, k, results[k], split),
             }
         }
+    }
+
+    /// Instruction `i`; a select with arms as an `if` whose branches compute them.
+    fn lazy_instr(&mut self, code: &[Instr], i: usize, arms: &Arms) {
+        let (Instr::Select { d, c, a, b }, Some([then_arm, else_arm])) =
+            (code[i], arms.arms.get(&i))
+        else {
+            return self.code(&code[i..=i], false);
+        };
+        let target = self.reg(d);
+        let prefix = match self.lowered.regs[d as usize] {
+            RegKind::Temp(_) | RegKind::Var(_) => "let ",
+            _ => "",
+        };
+        self.line(&format!("{prefix}{target} = if {} != 0.0 {{", self.reg(c)));
+        self.arm(code, then_arm, a, arms);
+        self.line("} else {");
+        self.arm(code, else_arm, b, arms);
+        self.line("};");
+    }
+
+    fn arm(&mut self, code: &[Instr], list: &[usize], value: Reg, arms: &Arms) {
+        self.indent += 1;
+        for &j in list {
+            self.lazy_instr(code, j, arms);
+        }
+        let value = self.reg(value);
+        self.line(&value);
+        self.indent -= 1;
     }
 
     /// `out[k] = r`; in programs of [`SPLIT_STORES`] results or more, every other
@@ -183,105 +221,6 @@ impl Printer<'_> {
             ),
             Instr::Newton { .. } => panic!("a Newton instruction has no expression"),
         }
-    }
-}
-
-/// One line of a streamed program: an instruction (by index) or a result's store.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Item {
-    Instr(usize),
-    Store(usize),
-}
-
-/// Instructions in the order the results ask for them, each store right after the
-/// last instruction its value needs; instructions no result reads come at the end in
-/// their own order. `code` has no Newton blocks and writes each register once.
-fn demand_order(code: &[Instr], results: &[Reg], n_regs: usize) -> Vec<Item> {
-    const NONE: usize = usize::MAX;
-    let mut def = vec![NONE; n_regs];
-    for (i, ins) in code.iter().enumerate() {
-        def[dest(*ins) as usize] = i;
-    }
-    let mut done = vec![false; code.len()];
-    let mut order = Vec::with_capacity(code.len() + results.len());
-    // (instruction, operands already pushed): an explicit stack, since a chain's
-    // dependencies run as deep as the chain is long.
-    let mut stack: Vec<(usize, bool)> = Vec::new();
-    for (k, &r) in results.iter().enumerate() {
-        if let Some(&i) = def.get(r as usize).filter(|&&i| i != NONE) {
-            stack.push((i, false));
-        }
-        while let Some((i, expanded)) = stack.pop() {
-            if done[i] {
-                continue;
-            }
-            if expanded {
-                done[i] = true;
-                order.push(Item::Instr(i));
-                continue;
-            }
-            stack.push((i, true));
-            // Reversed, so the first operand's instructions come first.
-            for a in operands(code[i]).into_iter().flatten().rev() {
-                let j = def[a as usize];
-                if j != NONE && !done[j] {
-                    stack.push((j, false));
-                }
-            }
-        }
-        order.push(Item::Store(k));
-    }
-    order.extend((0..code.len()).filter(|&i| !done[i]).map(Item::Instr));
-    order
-}
-
-/// The register an instruction writes (not for `Newton`, a compiler bug here).
-fn dest(ins: Instr) -> Reg {
-    match ins {
-        Instr::Copy { d, .. }
-        | Instr::Neg { d, .. }
-        | Instr::Not { d, .. }
-        | Instr::Add { d, .. }
-        | Instr::Sub { d, .. }
-        | Instr::Mul { d, .. }
-        | Instr::Div { d, .. }
-        | Instr::Pow { d, .. }
-        | Instr::Square { d, .. }
-        | Instr::MulAdd { d, .. }
-        | Instr::MulSub { d, .. }
-        | Instr::NegMulAdd { d, .. }
-        | Instr::Cmp { d, .. }
-        | Instr::And { d, .. }
-        | Instr::Or { d, .. }
-        | Instr::Call1 { d, .. }
-        | Instr::Call2 { d, .. }
-        | Instr::Select { d, .. } => d,
-        Instr::Newton { .. } => panic!("a Newton instruction has no destination"),
-    }
-}
-
-/// The registers an instruction reads.
-fn operands(ins: Instr) -> [Option<Reg>; 3] {
-    match ins {
-        Instr::Copy { a, .. }
-        | Instr::Neg { a, .. }
-        | Instr::Not { a, .. }
-        | Instr::Square { a, .. }
-        | Instr::Call1 { a, .. } => [Some(a), None, None],
-        Instr::Add { a, b, .. }
-        | Instr::Sub { a, b, .. }
-        | Instr::Mul { a, b, .. }
-        | Instr::Div { a, b, .. }
-        | Instr::Pow { a, b, .. }
-        | Instr::Cmp { a, b, .. }
-        | Instr::And { a, b, .. }
-        | Instr::Or { a, b, .. }
-        | Instr::Call2 { a, b, .. } => [Some(a), Some(b), None],
-        Instr::MulAdd { a, b, c, .. }
-        | Instr::MulSub { a, b, c, .. }
-        | Instr::NegMulAdd { a, b, c, .. } => [Some(a), Some(b), Some(c)],
-        Instr::Select { c, a, b, .. } => [Some(c), Some(a), Some(b)],
-        Instr::Newton { .. } => [None, None, None],
     }
 }
 

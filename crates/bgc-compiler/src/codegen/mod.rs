@@ -10,7 +10,9 @@ mod code;
 mod crate_files;
 mod emit;
 mod format;
+mod lazy;
 pub mod mangle;
+mod order;
 
 use std::path::PathBuf;
 
