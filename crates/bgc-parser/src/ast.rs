@@ -50,8 +50,85 @@ pub struct Component {
     pub doc: Option<String>,
     pub is_capsule: bool,
     pub name: Ident,
-    pub body: Vec<Stmt>,
+    pub body: Body,
     pub span: Span,
+}
+
+/// The statements of a component body, in text order, kept in the runs they were
+/// parsed in: a large body is parsed piece by piece (on several threads), and joining
+/// the pieces into one vector would copy every statement once more, a second copy of
+/// the largest part of the tree (185 MB for 10^5 chain cells). Two bodies are equal
+/// when their statements are, however they are cut.
+#[derive(Clone, Debug, Default)]
+pub struct Body {
+    runs: Vec<Vec<Stmt>>,
+    /// Where each run starts, counted in statements: `starts[i]` for `runs[i]`.
+    starts: Vec<usize>,
+    len: usize,
+}
+
+impl Body {
+    /// Appends a run of statements (an empty run is dropped).
+    pub fn push_run(&mut self, run: Vec<Stmt>) {
+        if run.is_empty() {
+            return;
+        }
+        self.starts.push(self.len);
+        self.len += run.len();
+        self.runs.push(run);
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    pub fn iter(&self) -> std::iter::Flatten<std::slice::Iter<'_, Vec<Stmt>>> {
+        self.runs.iter().flatten()
+    }
+
+    /// The statement at `index` (a binary search over the runs).
+    pub fn get(&self, index: usize) -> Option<&Stmt> {
+        let run = self
+            .starts
+            .partition_point(|&start| start <= index)
+            .checked_sub(1)?;
+        self.runs[run].get(index - self.starts[run])
+    }
+}
+
+impl From<Vec<Stmt>> for Body {
+    fn from(run: Vec<Stmt>) -> Body {
+        let mut body = Body::default();
+        body.push_run(run);
+        body
+    }
+}
+
+impl<'a> IntoIterator for &'a Body {
+    type Item = &'a Stmt;
+    type IntoIter = std::iter::Flatten<std::slice::Iter<'a, Vec<Stmt>>>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+impl std::ops::Index<usize> for Body {
+    type Output = Stmt;
+
+    fn index(&self, index: usize) -> &Stmt {
+        self.get(index).expect("statement index within the body")
+    }
+}
+
+impl PartialEq for Body {
+    fn eq(&self, other: &Body) -> bool {
+        self.len == other.len && self.iter().eq(other.iter())
+    }
 }
 
 /// One statement of a model or capsule body. Every variant carries its doc comment

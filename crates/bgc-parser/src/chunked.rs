@@ -124,29 +124,16 @@ fn lower_all(
 }
 
 /// Puts the lowered pieces together; `None` if they do not fit (a bug in the
-/// splitter, answered by the whole-file parse).
+/// splitter, answered by the whole-file parse). A body keeps its pieces' statements
+/// where they are (see [`crate::ast::Body`]).
 fn assemble(pieces: Vec<PieceAst>, file: FileId, len: usize) -> Option<File> {
-    // A body of 10^5 statements grown piece by piece would be copied some twenty
-    // times; each body's length is known, so it is allocated once.
-    let mut body_lengths = Vec::new();
-    for piece in &pieces {
-        match piece {
-            PieceAst::Head(_) => body_lengths.push(0),
-            PieceAst::Stmts(stmts) => *body_lengths.last_mut()? += stmts.len(),
-            PieceAst::Items(_) | PieceAst::Tail(_) => {}
-        }
-    }
-    let mut body_lengths = body_lengths.into_iter();
     let mut items = Vec::new();
     let mut open: Option<Component> = None;
     for piece in pieces {
         match (piece, open.as_mut()) {
             (PieceAst::Items(more), None) => items.extend(more),
-            (PieceAst::Head(mut component), None) => {
-                component.body.reserve_exact(body_lengths.next()?);
-                open = Some(component);
-            }
-            (PieceAst::Stmts(stmts), Some(component)) => component.body.extend(stmts),
+            (PieceAst::Head(component), None) => open = Some(component),
+            (PieceAst::Stmts(stmts), Some(component)) => component.body.push_run(stmts),
             (PieceAst::Tail(end), Some(_)) => {
                 let mut component = open.take()?;
                 component.span.end = u32::try_from(end).ok()?;

@@ -11,7 +11,7 @@ mod stmt;
 
 use pest::iterators::Pair;
 
-use crate::ast::{Component, File, FnDef, Ident, Item, Stmt, Use};
+use crate::ast::{Body, Component, File, FnDef, Ident, Item, Stmt, Use};
 use crate::diag::Diagnostic;
 use crate::docs::Docs;
 use crate::grammar::{self, Rule};
@@ -124,7 +124,7 @@ pub(crate) fn lower_piece(kind: PieceKind, text: &str, ctx: &Ctx<'_>) -> Option<
                 doc,
                 is_capsule: keyword.as_rule() == Rule::kw_capsule,
                 name,
-                body: Vec::new(),
+                body: Body::default(),
                 span: Span::new(ctx.file, start, start),
             })
         }
@@ -197,7 +197,8 @@ fn lower_component(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Result<Component, Dia
     let name = ctx.ident(&parts.next().expect("grammar: a component has a name"));
     let body = parts
         .map(|p| stmt::lower_stmt(p, ctx))
-        .collect::<Result<_, _>>()?;
+        .collect::<Result<Vec<_>, _>>()?
+        .into();
     Ok(Component {
         doc,
         is_capsule,

@@ -53,9 +53,11 @@ struct Token {
 /// The statements of `text` (a `Stmts` piece at `ctx.offset`), or `None` if some part
 /// does not parse or lower.
 pub(crate) fn lower_stmts(text: &str, ctx: &Ctx<'_>, cache: &mut ShapeCache) -> Option<Vec<Stmt>> {
-    // About one statement per 16 bytes in large generated models: most pieces never
-    // regrow (each regrowth copies every statement so far).
-    let mut out = Vec::with_capacity(text.len() / 16);
+    // Nearly every statement ends in `;` (one with laws holds one or more): room for
+    // that many, so the run is rarely regrown (each regrowth copies every statement so
+    // far) and, kept as it is in the body, wastes little.
+    let semicolons = text.bytes().filter(|&b| b == b';').count();
+    let mut out = Vec::with_capacity(semicolons + 1);
     let mut lexer = Lexer::default();
     // Segments that cannot be cached since the last one that could: parsed together.
     let mut run_start: Option<usize> = None;

@@ -181,7 +181,7 @@ fn unit_text(source: &Source, unit: &ast::Unit) -> String {
 }
 
 /// Power enters at `port` when its single inside bond starts there.
-fn port_direction(body: &[Stmt], port: &str) -> Option<bool> {
+fn port_direction(body: &ast::Body, port: &str) -> Option<bool> {
     let mut found = None;
     for stmt in body {
         let Stmt::Bonds(chain) = stmt else { continue };

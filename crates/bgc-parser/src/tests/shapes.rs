@@ -19,7 +19,7 @@ fn both_ways(body: &str) -> (Option<Vec<Stmt>>, Option<Vec<Stmt>>, usize) {
     let source = source(&text);
     let whole = parse_with(&source, super::pieces::WHOLE).ok().map(|file| {
         match file.items.into_iter().next() {
-            Some(Item::Component(model)) => model.body,
+            Some(Item::Component(model)) => model.body.iter().cloned().collect(),
             other => panic!("not a model: {other:?}"),
         }
     });
