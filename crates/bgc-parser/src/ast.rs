@@ -1,12 +1,16 @@
 //! The spanned, owned syntax tree of one `.bg` file. It mirrors the text and resolves
 //! nothing: names are strings with spans, units are unconverted.
 
+mod name;
+
+pub use name::{Name, Segments};
+
 use crate::span::Span;
 
 /// A name as written, with where it was written.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ident {
-    pub name: String,
+    pub name: Name,
     pub span: Span,
 }
 
@@ -223,7 +227,7 @@ pub struct BondChain {
 /// `x`, `inst.port` or `tf.1`: segments as written (numbers kept as text).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PortRef {
-    pub segments: Vec<Ident>,
+    pub segments: Segments,
     pub span: Span,
 }
 
@@ -241,7 +245,7 @@ pub enum ExprKind {
         unit: Option<Unit>,
     },
     /// A name or dotted path: `t`, `pi`, `ms`, `body.f`, `front.spring.q`.
-    Path(Vec<Ident>),
+    Path(Segments),
     Unary {
         op: UnOp,
         operand: Box<Expr>,

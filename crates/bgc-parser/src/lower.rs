@@ -11,7 +11,7 @@ mod stmt;
 
 use pest::iterators::Pair;
 
-use crate::ast::{Body, Component, File, FnDef, Ident, Item, Stmt, Use};
+use crate::ast::{Body, Component, File, FnDef, Ident, Item, Name, Stmt, Use};
 use crate::diag::Diagnostic;
 use crate::docs::Docs;
 use crate::grammar::{self, Rule};
@@ -39,7 +39,7 @@ impl Ctx<'_> {
 
     fn ident(&self, pair: &Pair<'_, Rule>) -> Ident {
         Ident {
-            name: pair.as_str().to_string(),
+            name: Name::new(pair.as_str()),
             span: self.span(pair),
         }
     }

@@ -147,7 +147,7 @@ fn encode(stmts: &[Stmt], seg: &str, tokens: &[Token], base: u32) -> Option<Vec<
             if let Some(name) = name
                 && seg.get(
                     span.start.wrapping_sub(base) as usize..span.end.wrapping_sub(base) as usize,
-                ) != Some(name.as_str())
+                ) != Some(name)
             {
                 ok = false;
             }
@@ -172,7 +172,7 @@ fn stmt_doc(stmt: &Stmt) -> Option<&String> {
 /// Calls `f` on every span of `stmt`, with the name when the span is an identifier's.
 /// A string setting cannot be rebuilt from tokens; its span is handed over with an
 /// empty name so that `encode` rejects it (no identifier's text is empty).
-fn walk_stmt(stmt: &mut Stmt, f: &mut impl FnMut(&mut Span, Option<&mut String>)) {
+fn walk_stmt(stmt: &mut Stmt, f: &mut impl FnMut(&mut Span, Option<&str>)) {
     match stmt {
         Stmt::Port { names, span, .. } => {
             names.iter_mut().for_each(|n| ident(n, f));
@@ -205,7 +205,7 @@ fn walk_stmt(stmt: &mut Stmt, f: &mut impl FnMut(&mut Span, Option<&mut String>)
                 ident(name, f);
                 match value {
                     SettingValue::Expr(expr) => walk_expr(expr, f),
-                    SettingValue::Str { span, .. } => f(span, Some(&mut String::new())),
+                    SettingValue::Str { span, .. } => f(span, Some("")),
                 }
                 f(span, None);
             }
@@ -239,11 +239,11 @@ fn walk_stmt(stmt: &mut Stmt, f: &mut impl FnMut(&mut Span, Option<&mut String>)
     }
 }
 
-fn ident(ident: &mut Ident, f: &mut impl FnMut(&mut Span, Option<&mut String>)) {
-    f(&mut ident.span, Some(&mut ident.name));
+fn ident(ident: &mut Ident, f: &mut impl FnMut(&mut Span, Option<&str>)) {
+    f(&mut ident.span, Some(ident.name.as_str()));
 }
 
-fn walk_expr(expr: &mut Expr, f: &mut impl FnMut(&mut Span, Option<&mut String>)) {
+fn walk_expr(expr: &mut Expr, f: &mut impl FnMut(&mut Span, Option<&str>)) {
     match &mut expr.kind {
         ExprKind::Number { unit, .. } => {
             if let Some(unit) = unit {

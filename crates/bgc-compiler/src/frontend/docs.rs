@@ -85,9 +85,9 @@ fn item_doc(source: &Source, item: &Item) -> Option<ItemDoc> {
         Item::Use(_) => None,
         Item::Fn(def) => Some(ItemDoc {
             kind: ItemKind::Function,
-            name: def.name.name.clone(),
+            name: def.name.name.to_string(),
             doc: def.doc.clone(),
-            fn_params: def.params.iter().map(|p| p.name.clone()).collect(),
+            fn_params: def.params.iter().map(|p| p.name.to_string()).collect(),
             ports: Vec::new(),
             params: Vec::new(),
             inputs: Vec::new(),
@@ -105,7 +105,7 @@ fn component_doc(source: &Source, component: &ast::Component) -> ItemDoc {
         } else {
             ItemKind::Model
         },
-        name: component.name.name.clone(),
+        name: component.name.name.to_string(),
         doc: component.doc.clone(),
         fn_params: Vec::new(),
         ports: Vec::new(),
@@ -123,7 +123,7 @@ fn component_doc(source: &Source, component: &ast::Component) -> ItemDoc {
             } => {
                 for name in names {
                     doc.ports.push(PortDoc {
-                        name: name.name.clone(),
+                        name: name.name.to_string(),
                         doc: port_doc.clone(),
                         enters: port_direction(&component.body, &name.name),
                     });
@@ -135,7 +135,7 @@ fn component_doc(source: &Source, component: &ast::Component) -> ItemDoc {
                 value,
                 ..
             } => doc.params.push(ParamDoc {
-                name: name.name.clone(),
+                name: name.name.to_string(),
                 doc: param_doc.clone(),
                 default: value.as_ref().map(|v| text(source, v.span)),
                 unit: value.as_ref().and_then(|v| match &v.kind {
@@ -151,7 +151,7 @@ fn component_doc(source: &Source, component: &ast::Component) -> ItemDoc {
                 default,
                 ..
             } => doc.inputs.push(SignalDoc {
-                name: name.name.clone(),
+                name: name.name.to_string(),
                 doc: input_doc.clone(),
                 value: default.as_ref().map(|v| text(source, v.span)),
             }),
@@ -161,7 +161,7 @@ fn component_doc(source: &Source, component: &ast::Component) -> ItemDoc {
                 value,
                 ..
             } => doc.outputs.push(SignalDoc {
-                name: name.name.clone(),
+                name: name.name.to_string(),
                 doc: output_doc.clone(),
                 value: Some(text(source, value.span)),
             }),

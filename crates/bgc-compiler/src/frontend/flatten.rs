@@ -649,7 +649,7 @@ impl<'a> Flattener<'a> {
         let instance = InstanceId(self.graph.instances.len() as u32);
         self.graph.instances.push(Instance {
             path: path.clone(),
-            capsule: component.name.name.clone(),
+            capsule: component.name.name.to_string(),
             parent: self.scopes[scope].instance,
             span: decl.name.span,
         });

@@ -153,7 +153,7 @@ impl Loader<'_> {
                 Item::Fn(def) => (&def.name, ItemRef::Fn { module, index }),
                 Item::Component(c) => (&c.name, ItemRef::Component { module, index }),
             };
-            if let Some((_, first)) = items.get(&name.name) {
+            if let Some((_, first)) = items.get(name.name.as_str()) {
                 self.diags.push(
                     Diagnostic::error(
                         codes::DUPLICATE_ITEM,
@@ -164,12 +164,12 @@ impl Loader<'_> {
                 );
                 continue;
             }
-            items.insert(name.name.clone(), (item_ref, name.span));
+            items.insert(name.name.to_string(), (item_ref, name.span));
         }
     }
 
     fn import(&mut self, module: usize, use_item: &ast::Use) {
-        let path: Vec<String> = use_item.module.iter().map(|i| i.name.clone()).collect();
+        let path: Vec<String> = use_item.module.iter().map(|i| i.name.to_string()).collect();
         let path_span = path_span(use_item);
         let target = self.resolve_module(module, &path, path_span);
         for name in &use_item.names {
@@ -181,7 +181,7 @@ impl Loader<'_> {
                 },
             };
             let items = &mut self.modules[module].items;
-            if let Some((_, first)) = items.get(&name.name) {
+            if let Some((_, first)) = items.get(name.name.as_str()) {
                 self.diags.push(
                     Diagnostic::error(
                         codes::IMPORT_CLASH,
@@ -195,7 +195,7 @@ impl Loader<'_> {
                 );
                 continue;
             }
-            items.insert(name.name.clone(), (item_ref, name.span));
+            items.insert(name.name.to_string(), (item_ref, name.span));
         }
     }
 
@@ -268,22 +268,17 @@ impl Loader<'_> {
             .ast
             .as_ref()
             .expect("resolve_module returns parsed modules");
-        fn local(item: &Item) -> Option<&String> {
+        fn local(item: &Item) -> Option<&str> {
             match item {
-                Item::Fn(def) => Some(&def.name.name),
-                Item::Component(c) => Some(&c.name.name),
+                Item::Fn(def) => Some(def.name.name.as_str()),
+                Item::Component(c) => Some(c.name.name.as_str()),
                 Item::Use(_) => None,
             }
         }
-        match self.modules[target].items.get(&name.name) {
+        match self.modules[target].items.get(name.name.as_str()) {
             Some((item_ref, _)) if item_ref_is_local(*item_ref, target) => Some(*item_ref),
             _ => {
-                let available: Vec<&str> = target_ast
-                    .items
-                    .iter()
-                    .filter_map(local)
-                    .map(String::as_str)
-                    .collect();
+                let available: Vec<&str> = target_ast.items.iter().filter_map(local).collect();
                 let mut diag = Diagnostic::error(
                     codes::UNKNOWN_IMPORT,
                     name.span,

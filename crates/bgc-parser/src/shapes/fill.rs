@@ -5,8 +5,8 @@
 
 use super::Token;
 use crate::ast::{
-    Arg, BondChain, Decl, Expr, ExprKind, Ident, Law, PortRef, Setting, SettingValue, Stmt, Unit,
-    UnitFactor,
+    Arg, BondChain, Decl, Expr, ExprKind, Ident, Law, Name, PortRef, Setting, SettingValue, Stmt,
+    Unit, UnitFactor,
 };
 use crate::span::{FileId, Span};
 
@@ -42,7 +42,7 @@ impl Fill<'_> {
     fn ident(&self, ident: &Ident) -> Ident {
         let (start, end) = (self.pos(ident.span.start), self.pos(ident.span.end));
         Ident {
-            name: self.seg[start as usize..end as usize].to_owned(),
+            name: Name::new(&self.seg[start as usize..end as usize]),
             span: Span {
                 file: self.file,
                 start: self.base + start,
@@ -51,7 +51,7 @@ impl Fill<'_> {
         }
     }
 
-    fn idents(&self, idents: &[Ident]) -> Vec<Ident> {
+    fn idents<T: FromIterator<Ident>>(&self, idents: &[Ident]) -> T {
         idents.iter().map(|i| self.ident(i)).collect()
     }
 
