@@ -5,7 +5,7 @@ use std::fmt::Write;
 
 use super::lazy::{self, Arms};
 use super::mangle::float_literal;
-use super::order::{Item, demand_order};
+use super::order::{Item, Line, demand_order, dest, plan};
 use crate::interp::program::{Instr, Lowered, Reg, RegKind};
 use crate::ode::Func;
 
@@ -56,30 +56,27 @@ impl Printer<'_> {
     /// interpreter's; only independent instructions move. Programs with Newton blocks
     /// keep their order (blocks have state and report the first failure).
     pub fn stream(&mut self, code: &[Instr], out: &str, results: &[Reg]) {
-        let split = results.len() >= SPLIT_STORES;
-        if code.iter().any(|i| matches!(i, Instr::Newton { .. })) {
+        let split = splits(results);
+        let Some((lines, arms)) = layout(self.lowered, code, results) else {
             self.code(code, false);
             for (k, &r) in results.iter().enumerate() {
                 self.store(out, k, r, split);
             }
             return;
-        }
-        let n_regs = self.lowered.regs.len();
-        // Small programs keep the lowering's order: with SLP free to pack them it
-        // measured faster (bicycle ~1.14x of hand, ~1.21x in demand order).
-        let order: Vec<Item> = if split {
-            demand_order(code, results, n_regs)
-        } else {
-            let instrs = (0..code.len()).map(Item::Instr);
-            instrs.chain((0..results.len()).map(Item::Store)).collect()
         };
-        let arms = lazy::arms(code, results, n_regs);
-        for item in order {
-            match item {
-                Item::Instr(i) if arms.owner[i].is_none() => self.lazy_instr(code, i, &arms),
-                // Printed inside its select's arm.
-                Item::Instr(_) => {}
-                Item::Store(k) => self.store(out, k, results[k], split),
+        let mut slot = 0;
+        for line in lines {
+            match line {
+                Line::Instr(i) => self.lazy_instr(code, i, &arms),
+                Line::Pair(i, j) => {
+                    self.code(&[code[i], code[j]], false);
+                    for (k, ins) in [(slot, code[i]), (slot + 1, code[j])] {
+                        let q = self.reg(dest(ins));
+                        self.line(&format!("self.pairs[{k}] = {q};"));
+                    }
+                    slot += 2;
+                }
+                Line::Store(k) => self.store(out, k, results[k], split),
             }
         }
     }
@@ -113,22 +110,26 @@ impl Printer<'_> {
         self.indent -= 1;
     }
 
-    /// `out[k] = r`; in programs of [`SPLIT_STORES`] results or more, every other
-    /// value goes through `black_box`. LLVM's SLP vectorizer seeds from adjacent
-    /// stores and packs whatever they store into one vector: in a chain that is one
-    /// cell's force beside the next cell's velocity, whose trees then feed each other
-    /// lane to lane, a serial dependency through every cell (the generated chain_100
-    /// ran 5x slower than the hand-written loop). With no two adjacent stores both
-    /// transparent there is no such seed, at one stack round trip per odd result. In
-    /// small systems the packing pays (hydraulic_chambers, bicycle: 0.85x and 1.2x of
-    /// hand with it, 1.05x and 1.5x without), so they keep it. (A volatile store would
-    /// be free, but needs `unsafe`, which crates including the generated code forbid.)
+    /// `out[k] = r`. In programs of [`SPLIT_STORES`] results or more (see
+    /// [`splits`]), `out` is a slice of cells and odd results go through `{out}_odd`,
+    /// the same cells behind a pointer passed through `black_box` once, so LLVM
+    /// cannot tell that an odd store lies next to an even one. Its SLP vectorizer
+    /// seeds from adjacent stores and packs whatever they store into one vector: in
+    /// a chain that is one cell's force beside the next cell's velocity, whose trees
+    /// then feed each other lane to lane, a serial dependency through every cell (the
+    /// generated chain_100 ran 5x slower than the hand-written loop). In small
+    /// systems the packing pays (hydraulic_chambers, bicycle: 0.85x and 1.2x of hand
+    /// with it, 1.05x and 1.5x without), so they keep it. (A `black_box` per odd value
+    /// did the same at a stack round trip each; a volatile store would be free, but
+    /// needs `unsafe`, which crates including the generated code forbid.)
     fn store(&mut self, out: &str, k: usize, r: Reg, split: bool) {
         let value = self.reg(r);
-        if split && k % 2 == 1 {
-            self.line(&format!("{out}[{k}] = std::hint::black_box({value});"));
-        } else {
+        if !split {
             self.line(&format!("{out}[{k}] = {value};"));
+        } else if k % 2 == 1 {
+            self.line(&format!("{out}_odd[{k}].set({value});"));
+        } else {
+            self.line(&format!("{out}[{k}].set({value});"));
         }
     }
 
@@ -222,6 +223,41 @@ impl Printer<'_> {
             Instr::Newton { .. } => panic!("a Newton instruction has no expression"),
         }
     }
+}
+
+/// Whether a program storing `results` splits its stores ([`Printer::store`]).
+pub fn splits(results: &[Reg]) -> bool {
+    results.len() >= SPLIT_STORES
+}
+
+/// The lines of a program without Newton blocks (`None` for one with them, printed
+/// in the lowering's order) and its select arms. Small programs keep the lowering's
+/// order: with SLP free to pack them it measured faster (bicycle ~1.14x of hand,
+/// ~1.21x in demand order); large ones, whose stores are split, print in demand
+/// order with their divisions paired ([`plan`]).
+fn layout(lowered: &Lowered, code: &[Instr], results: &[Reg]) -> Option<(Vec<Line>, Arms)> {
+    if code.iter().any(|i| matches!(i, Instr::Newton { .. })) {
+        return None;
+    }
+    let n_regs = lowered.regs.len();
+    let split = splits(results);
+    let order: Vec<Item> = if split {
+        demand_order(code, results, n_regs)
+    } else {
+        let instrs = (0..code.len()).map(Item::Instr);
+        instrs.chain((0..results.len()).map(Item::Store)).collect()
+    };
+    let arms = lazy::arms(code, results, n_regs);
+    let skip: Vec<bool> = arms.owner.iter().map(Option::is_some).collect();
+    let lines = plan(code, &order, &skip, n_regs, split);
+    Some((lines, arms))
+}
+
+/// The number of `pairs` slots a program's printed divisions use.
+pub fn pair_slots(lowered: &Lowered, code: &[Instr], results: &[Reg]) -> usize {
+    layout(lowered, code, results).map_or(0, |(lines, _)| {
+        2 * lines.iter().filter(|l| matches!(l, Line::Pair(..))).count()
+    })
 }
 
 /// The `f64` method `graph::Func::eval` uses for `f`.

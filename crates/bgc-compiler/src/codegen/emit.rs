@@ -1,7 +1,7 @@
 //! The generated library (`src/lib.rs`): a `Model` implementing `bgc_runtime::System`
 //! with straight-line Rust for setup, rhs, Jacobian, roots and outputs.
 
-use super::code::Printer;
+use super::code::{Printer, pair_slots, splits};
 use super::mangle::{Mangler, comment};
 use crate::interp::lower::output_nodes;
 use crate::interp::program::{Instr, Lowered, Reg};
@@ -17,8 +17,20 @@ pub fn library(sys: &ode::System, lowered: &Lowered) -> String {
         out: String::new(),
         indent: 0,
     };
+    let mut programs = vec![
+        (&lowered.rhs, &lowered.derivatives),
+        (&lowered.roots, &lowered.guards),
+        (&lowered.outputs, &lowered.output_values),
+    ];
+    if sys.jacobian.is_some() {
+        programs.push((&lowered.jacobian, &lowered.jacobian_values));
+    }
+    let n_pairs = (programs.iter())
+        .map(|(code, results)| pair_slots(lowered, code, results))
+        .max()
+        .unwrap_or(0);
     header(&mut p, sys);
-    model_struct(&mut p, sys);
+    model_struct(&mut p, sys, n_pairs);
     setup(&mut p, sys);
     system_impl(&mut p, sys);
     p.out
@@ -177,7 +189,7 @@ fn op_code(op: CmpOp) -> u8 {
     }
 }
 
-fn model_struct(p: &mut Printer, sys: &ode::System) {
+fn model_struct(p: &mut Printer, sys: &ode::System, n_pairs: usize) {
     let l = p.lowered;
     p.line(&format!(
         "/// {}",
@@ -190,6 +202,7 @@ fn model_struct(p: &mut Printer, sys: &ode::System) {
         sys.params.len(),
         l.n_derived,
         sys.relations.len(),
+        n_pairs,
     ));
     p.line("impl Model {");
     p.line("    pub fn new() -> Model {");
@@ -200,6 +213,7 @@ fn model_struct(p: &mut Printer, sys: &ode::System) {
         sys.params.len()
     ));
     p.line(&format!("            derived: [0.0; {}],", l.n_derived));
+    p.line(&format!("            pairs: [0.0; {n_pairs}],"));
     p.line(&format!(
         "            modes: [0.0; {}],",
         sys.relations.len()
@@ -222,13 +236,15 @@ fn model_struct(p: &mut Printer, sys: &ode::System) {
 
 /// The model's state between calls. Params, hoisted values and modes are arrays of
 /// fixed size inside the struct: constant indices need no bounds checks, and LLVM
-/// knows stores to the caller's output slices cannot change them.
-fn model_struct_text(n_params: usize, n_derived: usize, n_modes: usize) -> String {
+/// knows stores to the caller's output slices cannot change them. `pairs` receives
+/// paired quotients (`order::plan`), written and never read.
+fn model_struct_text(n_params: usize, n_derived: usize, n_modes: usize, n_pairs: usize) -> String {
     format!(
         "pub struct Model {{
     params: [f64; {n_params}],
     overrides: Vec<Option<f64>>,
     derived: [f64; {n_derived}],
+    pairs: [f64; {n_pairs}],
     modes: [f64; {n_modes}],
     newton: Vec<newton::NewtonWork>,
     event_times: Vec<(f64, usize)>,
@@ -327,18 +343,43 @@ fn setup(p: &mut Printer, sys: &ode::System) {
     p.line("");
 }
 
+/// Params and hoisted values are copied into locals (registers, once) when a program
+/// writes paired quotients into the model: LLVM cannot tell those stores from the
+/// params and would reload them after each. Not for very large arrays, which a copy
+/// might really copy.
+const MAX_COPIED: usize = 256;
+
 /// A `System` method that runs `code` and stores `results` into `out`.
 fn method(p: &mut Printer, signature: &str, code: &[Instr], out: &str, results: &[Reg]) {
     p.line(&format!("{signature} {{"));
     p.indent += 1;
     // Slices of known length: one bounds check each instead of one per access.
+    let n = results.len();
     p.line(&format!("let x = &x[..{}];", p.lowered.states.len()));
-    p.line(&format!("let {out} = &mut {out}[..{}];", results.len()));
+    if splits(results) {
+        p.line(&format!(
+            "let {out} = std::cell::Cell::from_mut(&mut {out}[..{n}]).as_slice_of_cells();"
+        ));
+        p.line(&format!(
+            "let {out}_odd = &std::hint::black_box({out})[..{n}];"
+        ));
+    } else {
+        p.line(&format!("let {out} = &mut {out}[..{n}];"));
+    }
     p.line("let mut failure: Option<(usize, newton::NewtonFailure)> = None;");
     p.line("{");
     p.indent += 1;
-    p.line("let p = &self.params;");
-    p.line("let d = &self.derived;");
+    let l = p.lowered;
+    let copy = pair_slots(l, code, results) > 0
+        && l.params.len() <= MAX_COPIED
+        && l.n_derived <= MAX_COPIED;
+    if copy {
+        p.line("let p = self.params;");
+        p.line("let d = self.derived;");
+    } else {
+        p.line("let p = &self.params;");
+        p.line("let d = &self.derived;");
+    }
     p.line("let m = &self.modes;");
     p.line("let nw = &mut self.newton;");
     p.stream(code, out, results);

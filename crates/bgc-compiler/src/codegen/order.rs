@@ -110,3 +110,129 @@ pub fn operands(ins: Instr) -> [Option<Reg>; 3] {
         Instr::Newton { .. } => [None, None, None],
     }
 }
+
+/// How far ahead (in printed lines) a division looks for a partner.
+const PAIR_WINDOW: usize = 32;
+
+/// One line of a printed program.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Line {
+    Instr(usize),
+    /// Two divisions printed together, their quotients stored side by side in the
+    /// model's `pairs` scratch ([`plan`]).
+    Pair(usize, usize),
+    Store(usize),
+}
+
+/// The lines of a program printed in `order`, leaving out the instructions `skip`
+/// marks (they are printed elsewhere, inside a select's arm). With `pair`, each
+/// division takes as its partner the next division within [`PAIR_WINDOW`] whose
+/// operands are ready, hoisted beside it: their adjacent stores to `pairs` are a seed
+/// LLVM's SLP vectorizer packs into one two-lane `divpd`, where the store splitting
+/// of large programs ([`super::code`]) leaves it no other. The hand-written chain's
+/// loop is vectorised that way; a division's throughput bounds the chain's RHS.
+pub fn plan(code: &[Instr], order: &[Item], skip: &[bool], n_regs: usize, pair: bool) -> Vec<Line> {
+    let def = definitions(code, n_regs);
+    let items: Vec<Item> = order
+        .iter()
+        .copied()
+        .filter(|item| !matches!(item, Item::Instr(i) if skip[*i]))
+        .collect();
+    let mut printed = vec![false; code.len()];
+    let mut lines = Vec::with_capacity(items.len());
+    for (pos, item) in items.iter().enumerate() {
+        let i = match *item {
+            Item::Store(k) => {
+                lines.push(Line::Store(k));
+                continue;
+            }
+            Item::Instr(i) if printed[i] => continue,
+            Item::Instr(i) => i,
+        };
+        // Marked printed only after the search: a partner that reads `i` could not
+        // share its instruction.
+        let ready = |printed: &[bool], j: usize| {
+            operands(code[j])
+                .into_iter()
+                .flatten()
+                .all(|r| def[r as usize] == NONE || printed[def[r as usize]])
+        };
+        let partner = (pair && is_div(code[i]))
+            .then(|| {
+                items[pos + 1..]
+                    .iter()
+                    .take(PAIR_WINDOW)
+                    .find_map(|next| match *next {
+                        Item::Instr(j) if !printed[j] && is_div(code[j]) && ready(&printed, j) => {
+                            Some(j)
+                        }
+                        _ => None,
+                    })
+            })
+            .flatten();
+        printed[i] = true;
+        match partner {
+            Some(j) => {
+                printed[j] = true;
+                lines.push(Line::Pair(i, j));
+            }
+            None => lines.push(Line::Instr(i)),
+        }
+    }
+    lines
+}
+
+fn is_div(ins: Instr) -> bool {
+    matches!(ins, Instr::Div { .. })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Registers 0..=2 are inputs; 3 = 0/1, 4 = 3/1 (needs 3), 5 = 2/1, 6 = 4 + 5.
+    fn program() -> Vec<Instr> {
+        vec![
+            Instr::Div { d: 3, a: 0, b: 1 },
+            Instr::Div { d: 4, a: 3, b: 1 },
+            Instr::Div { d: 5, a: 2, b: 1 },
+            Instr::Add { d: 6, a: 4, b: 5 },
+        ]
+    }
+
+    fn in_order(n: usize) -> Vec<Item> {
+        (0..n).map(Item::Instr).chain([Item::Store(0)]).collect()
+    }
+
+    #[test]
+    fn a_division_pairs_with_the_next_one_whose_operands_are_ready() {
+        let code = program();
+        let lines = plan(&code, &in_order(4), &[false; 4], 7, true);
+        // 4 = 3/1 needs the first quotient, so the first pairs with 5 = 2/1.
+        let expected = [
+            Line::Pair(0, 2),
+            Line::Instr(1),
+            Line::Instr(3),
+            Line::Store(0),
+        ];
+        assert_eq!(lines, expected);
+    }
+
+    #[test]
+    fn without_pairing_or_with_skips_the_order_is_kept() {
+        let code = program();
+        let order = in_order(4);
+        let plain = plan(&code, &order, &[false; 4], 7, false);
+        let expected: Vec<Line> = (0..4).map(Line::Instr).chain([Line::Store(0)]).collect();
+        assert_eq!(plain, expected);
+        let skipped = plan(&code, &order, &[false, false, true, false], 7, true);
+        // With 5 = 2/1 left out (printed elsewhere), the first has no partner.
+        let expected = [
+            Line::Instr(0),
+            Line::Instr(1),
+            Line::Instr(3),
+            Line::Store(0),
+        ];
+        assert_eq!(skipped, expected);
+    }
+}
