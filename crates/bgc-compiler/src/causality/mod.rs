@@ -29,6 +29,7 @@ mod scap;
 pub(crate) mod test_graph;
 #[cfg(test)]
 mod tests;
+mod topology;
 
 pub use assignment::{Assignment, Side};
 
@@ -73,7 +74,8 @@ pub fn assign(graph: &BondGraph) -> (Option<Assignment>, Vec<Diagnostic>) {
 /// [`assign`], plus which storage elements ended in derivative causality, which
 /// bonds were chosen arbitrarily, and where the conflicts are.
 pub fn assign_with_report(graph: &BondGraph) -> Outcome {
-    let mut run = scap::Scap::new(graph);
+    let topo = topology::Topology::new(graph);
+    let mut run = scap::Scap::new(graph, &topo);
     run.run();
     let diagnostics: Vec<Diagnostic> = run
         .conflicts
@@ -97,21 +99,23 @@ pub fn assign_with_report(graph: &BondGraph) -> Outcome {
         .map(|side| side.expect("phase 4 assigns every open bond"))
         .collect();
     let assignment = Assignment { effort_by };
-    for (index, element) in graph.elements.iter().enumerate() {
+    // On the compact arrays, with the resistors' law forms phase 3 read.
+    let imposes_effort = |id: ElementId| {
+        let bond = topo.first_port(id)?;
+        Some(topo.side(id, bond) == assignment.effort_by[bond.index()])
+    };
+    for (index, &kind) in topo.kinds.iter().enumerate() {
         let id = ElementId(index as u32);
-        let Some(&bond) = element.ports.first() else {
-            continue;
-        };
-        let imposes_effort = assignment.imposes_effort(graph, id, bond);
-        match element.kind {
-            ElementKind::I if imposes_effort => report.derivative.push(id),
-            ElementKind::C if !imposes_effort => report.derivative.push(id),
-            ElementKind::R | ElementKind::MR
-                if laws::resistor_laws(element).is_against(imposes_effort) =>
-            {
-                report.against_law.push(id)
+        match (kind, imposes_effort(id)) {
+            (ElementKind::I, Some(true)) | (ElementKind::C, Some(false)) => {
+                report.derivative.push(id)
             }
             _ => {}
+        }
+    }
+    for &(id, laws) in &run.resistors {
+        if imposes_effort(id).is_some_and(|effort| laws.is_against(effort)) {
+            report.against_law.push(id);
         }
     }
     let assignment = diagnostics.is_empty().then_some(assignment);

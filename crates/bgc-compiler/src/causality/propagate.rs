@@ -5,7 +5,7 @@
 use super::assignment::Side;
 use super::conflict::Conflict;
 use super::scap::{Cause, How, Scap, effort_side};
-use crate::graph::{BondId, ElementId, ElementKind, bond_side};
+use crate::graph::{BondId, ElementId, ElementKind};
 
 impl Scap<'_> {
     /// Assigns an open bond and queues the elements that may pass it on.
@@ -18,7 +18,7 @@ impl Scap<'_> {
         self.cause[bond.index()] = Some(cause);
         self.trail.push(bond);
         for element in self.ends(bond) {
-            if is_junction(self.graph.elements[element.index()].kind) {
+            if is_junction(self.topo.kind(element)) {
                 self.open[element.index()] -= 1;
                 if side == self.strong_side(element, bond) {
                     self.strong[element.index()] += 1;
@@ -35,7 +35,7 @@ impl Scap<'_> {
             .expect("undone bond was assigned");
         self.cause[bond.index()] = None;
         for element in self.ends(bond) {
-            if is_junction(self.graph.elements[element.index()].kind) {
+            if is_junction(self.topo.kind(element)) {
                 self.open[element.index()] += 1;
                 if side == self.strong_side(element, bond) {
                     self.strong[element.index()] -= 1;
@@ -46,17 +46,17 @@ impl Scap<'_> {
 
     /// The distinct elements at the two ends of a bond.
     fn ends(&self, bond: BondId) -> impl Iterator<Item = ElementId> + use<> {
-        let b = &self.graph.bonds[bond.index()];
-        let to = (b.to.element != b.from.element).then_some(b.to.element);
-        std::iter::once(b.from.element).chain(to)
+        let [from, to] = self.topo.ends(bond);
+        let to = (to != from).then_some(to);
+        std::iter::once(from).chain(to)
     }
 
     /// The `effort_by` value that makes `bond` fix the shared variable of `junction`:
     /// on a 0-junction the far end imposes the effort, on a 1-junction the far end
     /// imposes the flow (so the junction imposes the effort).
     fn strong_side(&self, junction: ElementId, bond: BondId) -> Side {
-        let own = bond_side(self.graph, junction, bond);
-        match self.graph.elements[junction.index()].kind {
+        let own = self.topo.side(junction, bond);
+        match self.topo.kind(junction) {
             ElementKind::Zero => own.opposite(),
             _ => own,
         }
@@ -64,7 +64,7 @@ impl Scap<'_> {
 
     pub(super) fn propagate(&mut self) {
         while let Some(element) = self.queue.pop_front() {
-            match self.graph.elements[element.index()].kind {
+            match self.topo.kind(element) {
                 ElementKind::Zero | ElementKind::One => self.visit_junction(element),
                 ElementKind::TF | ElementKind::MTF => self.visit_two_port(element, true),
                 ElementKind::GY | ElementKind::MGY => self.visit_two_port(element, false),
@@ -75,8 +75,7 @@ impl Scap<'_> {
 
     fn visit_junction(&mut self, junction: ElementId) {
         let (open, strong) = (self.open[junction.index()], self.strong[junction.index()]);
-        let graph = self.graph;
-        let ports = &graph.elements[junction.index()].ports;
+        let ports = self.topo.ports(junction);
         if strong >= 2 && !self.in_conflict[junction.index()] {
             let bonds: Vec<BondId> = ports
                 .iter()
@@ -137,12 +136,11 @@ impl Scap<'_> {
     /// A TF passes effort through (it imposes effort on exactly one port); a GY
     /// imposes effort on both ports or on neither.
     fn visit_two_port(&mut self, element: ElementId, is_transformer: bool) {
-        let graph = self.graph;
-        let &[port1, port2] = graph.elements[element.index()].ports.as_slice() else {
+        let &[port1, port2] = self.topo.ports(element) else {
             return;
         };
         let imposes = |scap: &Self, bond: BondId| {
-            scap.effort_by[bond.index()].map(|side| side == bond_side(scap.graph, element, bond))
+            scap.effort_by[bond.index()].map(|side| side == scap.topo.side(element, bond))
         };
         // For a TF the two ports impose effort oppositely, for a GY alike.
         let partner = |imposes_effort: bool| imposes_effort != is_transformer;
@@ -163,7 +161,7 @@ impl Scap<'_> {
     }
 
     fn pass_through(&mut self, element: ElementId, from: BondId, to: BondId, imposes_effort: bool) {
-        let side = effort_side(self.graph, element, to, imposes_effort);
+        let side = effort_side(self.topo, element, to, imposes_effort);
         self.set(
             to,
             side,

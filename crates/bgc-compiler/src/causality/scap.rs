@@ -14,7 +14,8 @@ use std::collections::VecDeque;
 use super::assignment::Side;
 use super::conflict::Conflict;
 use super::laws::{ResistorLaws, resistor_laws};
-use crate::graph::{BondGraph, BondId, ElementId, ElementKind, bond_side};
+use super::topology::Topology;
+use crate::graph::{BondGraph, BondId, ElementId, ElementKind};
 
 /// Why a bond got its causality.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -44,6 +45,7 @@ pub(super) struct Cause {
 /// The working state of one run of the procedure.
 pub(super) struct Scap<'g> {
     pub(super) graph: &'g BondGraph,
+    pub(super) topo: &'g Topology,
     pub(super) effort_by: Vec<Option<Side>>,
     pub(super) cause: Vec<Option<Cause>>,
     /// Per junction: its bonds still without causality.
@@ -60,20 +62,25 @@ pub(super) struct Scap<'g> {
     pub(super) conflicts: Vec<Conflict>,
     /// Bonds whose causality was chosen rather than forced (phases 3 and 4).
     pub(super) arbitrary: Vec<BondId>,
+    /// Every R and MR with its law forms, in declaration order (read once, in phase 3,
+    /// and again by the report).
+    pub(super) resistors: Vec<(ElementId, ResistorLaws)>,
 }
 
 impl<'g> Scap<'g> {
-    pub fn new(graph: &'g BondGraph) -> Scap<'g> {
+    pub fn new(graph: &'g BondGraph, topo: &'g Topology) -> Scap<'g> {
         let n_elements = graph.elements.len();
         let mut open = vec![0; n_elements];
-        for bond in &graph.bonds {
-            open[bond.from.element.index()] += 1;
-            if bond.to.element != bond.from.element {
-                open[bond.to.element.index()] += 1;
+        for b in 0..graph.bonds.len() {
+            let [from, to] = topo.ends(BondId(b as u32));
+            open[from.index()] += 1;
+            if to != from {
+                open[to.index()] += 1;
             }
         }
         Scap {
             graph,
+            topo,
             effort_by: vec![None; graph.bonds.len()],
             cause: vec![None; graph.bonds.len()],
             open,
@@ -84,6 +91,7 @@ impl<'g> Scap<'g> {
             trail: Vec::with_capacity(graph.bonds.len()),
             conflicts: Vec::new(),
             arbitrary: Vec::new(),
+            resistors: Vec::new(),
         }
     }
 
@@ -98,16 +106,15 @@ impl<'g> Scap<'g> {
     /// Phase 1: sources and detectors. All are set before any propagation, so two
     /// sources meeting at a junction show up as a conflict *of that junction*.
     fn fix_sources(&mut self) {
-        let graph = self.graph;
-        for (index, element) in graph.elements.iter().enumerate() {
+        for index in 0..self.topo.kinds.len() {
             let id = ElementId(index as u32);
-            let Some(imposes_effort) = fixed_causality(element.kind) else {
+            let Some(imposes_effort) = fixed_causality(self.topo.kinds[index]) else {
                 continue;
             };
-            let Some(&bond) = element.ports.first() else {
+            let Some(bond) = self.topo.first_port(id) else {
                 continue;
             };
-            let side = effort_side(graph, id, bond, imposes_effort);
+            let side = effort_side(self.topo, id, bond, imposes_effort);
             match self.effort_by[bond.index()] {
                 None => self.set(
                     bond,
@@ -135,19 +142,18 @@ impl<'g> Scap<'g> {
     /// Phase 2: I receives effort, C receives flow, in declaration order; one that
     /// propagation has already decided keeps what it got (derivative causality).
     fn choose_storage(&mut self) {
-        let graph = self.graph;
-        for (index, element) in graph.elements.iter().enumerate() {
+        for index in 0..self.topo.kinds.len() {
             let id = ElementId(index as u32);
-            let imposes_effort = match element.kind {
+            let imposes_effort = match self.topo.kinds[index] {
                 ElementKind::I => false,
                 ElementKind::C => true,
                 _ => continue,
             };
-            let Some(&bond) = element.ports.first() else {
+            let Some(bond) = self.topo.first_port(id) else {
                 continue;
             };
             if self.effort_by[bond.index()].is_none() {
-                let side = effort_side(graph, id, bond, imposes_effort);
+                let side = effort_side(self.topo, id, bond, imposes_effort);
                 self.attempt(
                     bond,
                     side,
@@ -165,21 +171,25 @@ impl<'g> Scap<'g> {
     /// in the causality of that form; then the rest (either causality is fine).
     fn choose_resistors(&mut self) {
         let graph = self.graph;
-        let resistors: Vec<(ElementId, ResistorLaws)> = graph
-            .elements
-            .iter()
+        // Only the resistors' own records are read (for their laws).
+        let resistors: Vec<(ElementId, ResistorLaws)> = (self.topo.kinds.iter())
             .enumerate()
-            .filter(|(_, element)| matches!(element.kind, ElementKind::R | ElementKind::MR))
-            .map(|(index, element)| (ElementId(index as u32), resistor_laws(element)))
+            .filter(|&(_, &kind)| matches!(kind, ElementKind::R | ElementKind::MR))
+            .map(|(index, _)| {
+                (
+                    ElementId(index as u32),
+                    resistor_laws(&graph.elements[index]),
+                )
+            })
             .collect();
         let preferred = resistors.iter().filter(|(_, laws)| laws.is_preferred());
         let free = resistors.iter().filter(|(_, laws)| !laws.is_preferred());
         for &(id, laws) in preferred.chain(free) {
-            let Some(&bond) = graph.elements[id.index()].ports.first() else {
+            let Some(bond) = self.topo.first_port(id) else {
                 continue;
             };
             if self.effort_by[bond.index()].is_none() {
-                let side = effort_side(graph, id, bond, laws.prefers_imposing_effort());
+                let side = effort_side(self.topo, id, bond, laws.prefers_imposing_effort());
                 self.arbitrary.push(bond);
                 self.attempt(
                     bond,
@@ -192,6 +202,7 @@ impl<'g> Scap<'g> {
                 );
             }
         }
+        self.resistors = resistors;
     }
 
     /// Phase 4: bonds between junctions and two-ports that nothing decided (a
@@ -201,7 +212,7 @@ impl<'g> Scap<'g> {
         for index in 0..self.graph.bonds.len() {
             if self.effort_by[index].is_none() {
                 let bond = BondId(index as u32);
-                let by = self.graph.bonds[index].from.element;
+                let [by, _] = self.topo.ends(bond);
                 self.arbitrary.push(bond);
                 self.attempt(
                     bond,
@@ -257,11 +268,11 @@ pub(super) fn fixed_causality(kind: ElementKind) -> Option<bool> {
 
 /// The `effort_by` value for `bond` when `element` does (or does not) impose its effort.
 pub(super) fn effort_side(
-    graph: &BondGraph,
+    topo: &Topology,
     element: ElementId,
     bond: BondId,
     imposes_effort: bool,
 ) -> Side {
-    let own = bond_side(graph, element, bond);
+    let own = topo.side(element, bond);
     if imposes_effort { own } else { own.opposite() }
 }

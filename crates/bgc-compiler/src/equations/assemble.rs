@@ -10,7 +10,7 @@ use super::context::{Ctx, Def, StateRef};
 use super::dag::{Dag, FastMap, children};
 use super::events;
 use super::jacobian::jacobian;
-use super::loops::Block;
+use super::loops::{Block, NewtonBlock};
 use super::memo::DenseMemo;
 use super::rebuild::rebuild;
 use super::sort::read_vars;
@@ -98,11 +98,12 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
                     value_of[*u as usize] = Some(node);
                 }
             }
-            Block::Newton {
-                tears,
-                residuals,
-                jacobian,
-            } => {
+            Block::Newton(newton) => {
+                let NewtonBlock {
+                    tears,
+                    residuals,
+                    jacobian,
+                } = &**newton;
                 let mut newton_vars = Vec::new();
                 for &t in tears {
                     let (k, node) = new_var(&mut vars, &mut out, ctx.name(t));
@@ -249,12 +250,8 @@ fn count_uses(ctx: &Ctx<'_>, blocks: &[Block]) -> Vec<u32> {
                     count(def, &mut uses);
                 }
             }
-            Block::Newton {
-                residuals,
-                jacobian,
-                ..
-            } => {
-                for &r in residuals.iter().chain(jacobian) {
+            Block::Newton(newton) => {
+                for &r in newton.residuals.iter().chain(&newton.jacobian) {
                     count(r, &mut uses);
                 }
             }

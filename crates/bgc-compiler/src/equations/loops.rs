@@ -15,17 +15,22 @@ use crate::ode::{Node, NodeId};
 /// symbolic elimination grows quickly and is no cheaper than an LU at run time.
 const MAX_SYMBOLIC_TEARS: usize = 4;
 
-/// One step of the causal order, in terms of unknowns.
+/// One step of the causal order, in terms of unknowns. A Newton block is boxed so
+/// that a block is 16 bytes, not 80: a 10^5-cell model has over a million blocks,
+/// nearly all assignments.
 #[derive(Clone, Debug)]
 pub enum Block {
     Assign(u32),
-    /// Solve `residuals = 0` for `tears` (in the first DAG; residuals read only the
-    /// tears and unknowns computed earlier).
-    Newton {
-        tears: Vec<u32>,
-        residuals: Vec<NodeId>,
-        jacobian: Vec<NodeId>,
-    },
+    Newton(Box<NewtonBlock>),
+}
+
+/// Solve `residuals = 0` for `tears` (in the first DAG; residuals read only the tears
+/// and unknowns computed earlier).
+#[derive(Clone, Debug)]
+pub struct NewtonBlock {
+    pub tears: Vec<u32>,
+    pub residuals: Vec<NodeId>,
+    pub jacobian: Vec<NodeId>,
 }
 
 /// Turn the loop `members` (a strongly connected component) into blocks.
@@ -118,11 +123,11 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &Rows, members: &[u32]) -> Vec<Block>
         };
         ctx.diags
             .push(Diagnostic::note(codes::LOOP_NEWTON, span, message).with_note(why));
-        blocks.push(Block::Newton {
+        blocks.push(Block::Newton(Box::new(NewtonBlock {
             tears: tears.clone(),
             residuals,
             jacobian,
-        });
+        })));
     }
     blocks.extend(rest.into_iter().map(Block::Assign));
     blocks
