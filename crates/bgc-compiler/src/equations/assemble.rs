@@ -4,6 +4,7 @@
 
 use bgc_parser::Diagnostic;
 
+use super::Deps;
 use super::codes;
 use super::constants::lower_constant;
 use super::context::{Ctx, Def, StateRef};
@@ -18,7 +19,7 @@ use crate::graph::ElementKind;
 use crate::ode::{self, Node, NodeId};
 
 /// Build the `ode::System` from the ordered blocks.
-pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
+pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block], deps: &Deps) -> ode::System {
     let graph = ctx.graph;
     // The final DAG is about as big as the first one.
     let mut out = Dag::with_capacity(ctx.dag.nodes.len());
@@ -63,7 +64,7 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block]) -> ode::System {
         .collect();
     ctx.diags.extend(diags);
 
-    let uses = count_uses(ctx, blocks);
+    let uses = count_uses(ctx, blocks, deps);
     let mut value_of: Vec<Option<NodeId>> = vec![None; ctx.unknowns.len()];
     let mut memo = DenseMemo::with_capacity(ctx.dag.nodes.len());
     let mut vars: Vec<ode::VarInfo> = Vec::new();
@@ -229,14 +230,18 @@ fn number_repeated_names(vars: &mut [ode::VarInfo]) {
 
 /// How many distinct expressions read each unknown: definitions of others, state
 /// derivatives, outputs, relations and Newton blocks.
-fn count_uses(ctx: &Ctx<'_>, blocks: &[Block]) -> Vec<u32> {
+fn count_uses(ctx: &Ctx<'_>, blocks: &[Block], deps: &Deps) -> Vec<u32> {
     let mut uses = vec![0u32; ctx.unknowns.len()];
-    let mut stamp = vec![u32::MAX; ctx.dag.nodes.len()];
+    // Made on first use: with the dependency rows, most models never walk.
+    let mut stamp = Vec::new();
     let mut stack = Vec::new();
     let mut pass = 0u32;
     let mut read = Vec::new();
     let mut count = |root: NodeId, uses: &mut Vec<u32>| {
         read.clear();
+        if stamp.is_empty() {
+            stamp = vec![u32::MAX; ctx.dag.nodes.len()];
+        }
         read_vars(&ctx.dag, root, pass, &mut stamp, &mut stack, &mut read);
         for &v in &read {
             uses[v as usize] += 1;
@@ -247,7 +252,11 @@ fn count_uses(ctx: &Ctx<'_>, blocks: &[Block]) -> Vec<u32> {
         match block {
             Block::Assign(u) => {
                 if let Some(Def::Explicit(def)) = ctx.unknowns[*u as usize].def {
-                    count(def, &mut uses);
+                    // The dependency rows hold the very set a walk would find.
+                    match deps.row(*u) {
+                        Some(read) => read.iter().for_each(|&v| uses[v as usize] += 1),
+                        None => count(def, &mut uses),
+                    }
                 }
             }
             Block::Newton(newton) => {

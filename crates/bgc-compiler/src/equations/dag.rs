@@ -407,6 +407,18 @@ pub fn fold(op: BinOp, x: f64, y: f64) -> f64 {
     }
 }
 
+/// Push the children of a node onto `stack`, in order: what `stack.extend(children(
+/// node))` does, without the chained iterator (the walks over whole DAGs do this for
+/// every node).
+pub fn push_children(node: Node, stack: &mut Vec<NodeId>) {
+    match node {
+        Node::Unary(_, a) | Node::Call1(_, a) => stack.push(a),
+        Node::Binary(_, a, b) | Node::Call2(_, a, b) => stack.extend_from_slice(&[a, b]),
+        Node::If(c, a, b) => stack.extend_from_slice(&[c, a, b]),
+        _ => {}
+    }
+}
+
 /// The children of a node, in order.
 pub fn children(node: Node) -> impl Iterator<Item = NodeId> {
     let (a, b, c) = match node {

@@ -5,7 +5,7 @@
 
 use std::cell::RefCell;
 
-use super::dag::{Dag, children};
+use super::dag::{Dag, children, push_children};
 use super::derive::derive;
 use super::memo::{DenseMemo, Memo};
 use crate::ode::{BinOp, JacEntry, Node, NodeId};
@@ -110,7 +110,7 @@ fn states_read(
         match dag.node(id) {
             Node::State(s) => states.push(s),
             Node::Var(k) => states.extend_from_slice(reads.of(k)),
-            node => stack.extend(children(node)),
+            node => push_children(node, stack),
         }
     }
     states.sort_unstable();

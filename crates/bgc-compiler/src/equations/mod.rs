@@ -61,19 +61,20 @@ pub fn generate(
     if has_errors(&ctx.diags) {
         return (None, ctx.diags);
     }
-    let blocks = order(&mut ctx);
+    let (blocks, deps) = order(&mut ctx);
     if has_errors(&ctx.diags) {
         return (None, ctx.diags);
     }
-    let system = assemble::assemble(&mut ctx, &blocks);
+    let system = assemble::assemble(&mut ctx, &blocks, &deps);
     if has_errors(&ctx.diags) {
         return (None, ctx.diags);
     }
     (Some(system), ctx.diags)
 }
 
-/// The unknowns in causal order, loops resolved.
-fn order(ctx: &mut Ctx<'_>) -> Vec<Block> {
+/// The unknowns in causal order, loops resolved, and the dependency rows of the
+/// assignments outside loops (see [`Deps`]).
+fn order(ctx: &mut Ctx<'_>) -> (Vec<Block>, Deps) {
     let deps = sort::dependencies(ctx);
     let undefined: Vec<usize> = (0..ctx.unknowns.len())
         .filter(|&u| ctx.unknowns[u].def.is_none())
@@ -85,10 +86,11 @@ fn order(ctx: &mut Ctx<'_>) -> Vec<Block> {
             ctx.graph.span,
             format!("no element defines `{name}` under this causality"),
         ));
-        return Vec::new();
+        return (Vec::new(), Deps::default());
     }
     let components = sort::components(&deps);
     let mut blocks = Vec::with_capacity(ctx.unknowns.len());
+    let mut current = vec![true; ctx.unknowns.len()];
     for members in components.iter() {
         let first = members[0];
         if members.len() == 1
@@ -100,8 +102,37 @@ fn order(ctx: &mut Ctx<'_>) -> Vec<Block> {
         {
             blocks.push(Block::Assign(first));
         } else {
+            // Solving the loop may redefine its members.
+            for &m in members {
+                current[m as usize] = false;
+            }
             blocks.extend(loops::solve_loop(ctx, &deps, members));
         }
     }
-    blocks
+    let deps = Deps {
+        rows: Some(deps),
+        current,
+    };
+    (blocks, deps)
+}
+
+/// The unknowns each definition reads, as `sort::dependencies` found them, kept for
+/// `assemble` to count uses without walking every definition again; `current[u]` is
+/// false where the row may no longer match the definition (loop members).
+#[derive(Default)]
+pub(crate) struct Deps {
+    rows: Option<sort::Rows>,
+    current: Vec<bool>,
+}
+
+impl Deps {
+    /// The distinct unknowns `u`'s definition reads, when still known.
+    fn row(&self, u: u32) -> Option<&[u32]> {
+        let rows = self.rows.as_ref()?;
+        self.current
+            .get(u as usize)
+            .copied()
+            .unwrap_or(false)
+            .then(|| rows.row(u as usize))
+    }
 }

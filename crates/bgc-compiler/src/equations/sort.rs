@@ -6,7 +6,7 @@
 //! not a `Vec` per unknown: a 10^5-cell model has over a million unknowns.
 
 use super::context::{Ctx, Def};
-use super::dag::{Dag, children};
+use super::dag::{Dag, push_children};
 use crate::ode::{Node, NodeId};
 
 /// Rows of `u32`s: row `i` is `items[start[i]..start[i + 1]]`.
@@ -97,7 +97,7 @@ pub fn read_vars(
         if let Node::Var(v) = node {
             vars.push(v);
         }
-        stack.extend(children(node));
+        push_children(node, stack);
     }
 }
 
