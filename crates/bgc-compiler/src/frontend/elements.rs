@@ -156,7 +156,9 @@ impl<'a> Flattener<'a> {
             let value = self.lower_expr(&arg.value, &mut ctx);
             args.insert(slot, value, arg);
         }
-        let mut laws: Vec<Law> = Vec::new();
+        // Exactly as many as written (a linear argument adds one below): a first push
+        // would reserve four, three of them never used in 10^5 elements.
+        let mut laws: Vec<Law> = Vec::with_capacity(decl.laws.len());
         let law_vars = allowed_laws(kind);
         for law in &decl.laws {
             let lhs = law.lhs.name.as_str();
@@ -269,11 +271,14 @@ impl<'a> Flattener<'a> {
                     .with_hint("keep one of the two"),
                 );
             }
-            (Some((lhs, rhs, arg)), None) => laws.push(Law {
-                lhs,
-                rhs,
-                span: arg.span,
-            }),
+            (Some((lhs, rhs, arg)), None) => {
+                laws.reserve_exact(1);
+                laws.push(Law {
+                    lhs,
+                    rhs,
+                    span: arg.span,
+                });
+            }
             (None, Some(_)) => {}
             (None, None) => {
                 let needed = match kind {

@@ -10,7 +10,7 @@ use bgc_parser::{Diagnostic, Span};
 use super::codes;
 use super::imports::{ItemRef, Modules};
 use super::names::{did_you_mean, or_list};
-use super::scope::{ElementBonds, Entry, Link, NameMap, PortSlot, Scope, ScopeId};
+use super::scope::{Declared, ElementBonds, Entry, Link, NameMap, PortSlot, Scope, ScopeId};
 use super::size::{CapsuleRef, INSTANCE_COST, MAX_ELEMENTS, Sizes};
 use crate::graph::{
     BondGraph, Element, ElementKind, Expr, Instance, InstanceId, Param, ParamId, Signal, SignalId,
@@ -149,7 +149,7 @@ impl<'a> Flattener<'a> {
         call: Option<Call<'a>>,
     ) -> ScopeId {
         let scope = self.scopes.len();
-        let (names, ends) = self.reserve_for(component);
+        let (names, ends, bond_stmts) = self.reserve_for(component);
         self.scopes.push(Scope {
             prefix,
             module,
@@ -160,7 +160,7 @@ impl<'a> Flattener<'a> {
         });
         let mut args = self.instance_args(call);
         let mut children = Vec::new();
-        let mut chains = Vec::new();
+        let mut chains = Vec::with_capacity(bond_stmts);
         // The entry each bond end's first name has when its statement is read: the
         // names a bond joins are mostly declared just before it, so their table slots
         // are still in cache then, and not after the whole body (a miss each in a
@@ -272,9 +272,10 @@ impl<'a> Flattener<'a> {
 
     /// Reserve room for the component's own elements and links, so that a model of
     /// 10^5 cells does not copy its tables over and over while growing them; returns
-    /// how many names its scope will hold and how many bond ends it writes.
-    fn reserve_for(&mut self, component: &ast::Component) -> (usize, usize) {
-        let (mut names, mut elements, mut links, mut ends) = (0, 0, 0, 0);
+    /// how many names its scope will hold, how many bond ends it writes and in how
+    /// many statements.
+    fn reserve_for(&mut self, component: &ast::Component) -> (usize, usize, usize) {
+        let (mut names, mut elements, mut links, mut ends, mut chains) = (0, 0, 0, 0, 0);
         for stmt in &component.body {
             match stmt {
                 Stmt::Decl(_) => {
@@ -285,6 +286,7 @@ impl<'a> Flattener<'a> {
                     names += usize::from(chain.name.is_some());
                     links += chain.ends.len().saturating_sub(1);
                     ends += chain.ends.len();
+                    chains += 1;
                 }
                 Stmt::Port { names: ports, .. } => names += ports.len(),
                 Stmt::Param { .. } | Stmt::Input { .. } | Stmt::Output { .. } => names += 1,
@@ -296,7 +298,7 @@ impl<'a> Flattener<'a> {
         self.element_decls.reserve(elements);
         self.links.reserve(links);
         self.graph.bonds.reserve(links);
-        (names, ends)
+        (names, ends, chains)
     }
 
     fn add_signal(
@@ -322,12 +324,12 @@ impl<'a> Flattener<'a> {
     /// and `false` says the declaration is unreachable by name.
     /// One hash per name (the entry API): a large model declares hundreds of thousands.
     pub fn declare(&mut self, scope: ScopeId, name: &'a ast::Ident, entry: Entry) -> bool {
-        let first = match self.scopes[scope].names.entry(&name.name) {
+        let first = match self.scopes[scope].names.entry(Declared(name)) {
             std::collections::hash_map::Entry::Vacant(vacant) => {
-                vacant.insert((entry, name.span));
+                vacant.insert(entry);
                 return true;
             }
-            std::collections::hash_map::Entry::Occupied(occupied) => occupied.get().1,
+            std::collections::hash_map::Entry::Occupied(occupied) => occupied.key().0.span,
         };
         self.diags.push(
             Diagnostic::error(

@@ -2,8 +2,9 @@
 //! name (element, junction, named bond, port, param, input, output, instance) to what
 //! it denotes in the flat graph under construction.
 
+use std::borrow::Borrow;
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+use std::hash::{BuildHasherDefault, Hash, Hasher};
 
 use bgc_parser::Span;
 use bgc_parser::ast;
@@ -53,7 +54,39 @@ impl Entry {
 /// A scope's names. Every name of every bond end and expression is looked up here,
 /// so the map uses a cheap word-at-a-time hash instead of SipHash (names come from
 /// the model text, not from an adversary the compiler must resist).
-pub type NameMap<'a> = HashMap<&'a str, (Entry, Span), BuildHasherDefault<NameHasher>>;
+/// Keyed by the declaring identifier, which also gives the first declaration's span
+/// for a clash: an 8-byte key and no span per entry, where a `&str` key and a span
+/// took 28 bytes (a model of 10^5 cells holds 6 * 10^5 names).
+pub type NameMap<'a> = HashMap<Declared<'a>, Entry, BuildHasherDefault<NameHasher>>;
+
+/// A declared name: hashed and compared by its text, so a map of them is looked up
+/// by `&str`.
+#[derive(Clone, Copy, Debug)]
+pub struct Declared<'a>(pub &'a ast::Ident);
+
+impl PartialEq for Declared<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.name.as_bytes() == other.0.name.as_bytes()
+    }
+}
+
+impl Eq for Declared<'_> {}
+
+impl Hash for Declared<'_> {
+    /// As `str` hashes through [`NameHasher`] (which keeps `Hasher::write_str` as
+    /// std writes it: the bytes, then `0xff`), which `Borrow<str>` requires; from the
+    /// bytes, so that declaring a name does not pay its UTF-8 check.
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        state.write(self.0.name.as_bytes());
+        state.write_u8(0xff);
+    }
+}
+
+impl Borrow<str> for Declared<'_> {
+    fn borrow(&self) -> &str {
+        self.0.name.as_str()
+    }
+}
 
 /// An FxHash-style hasher: each 8-byte word is folded in with a rotate, xor and
 /// multiply. `finish` mixes the high bits down, since the table indexes by the low
@@ -115,7 +148,7 @@ pub struct Scope<'a> {
 
 impl Scope<'_> {
     pub fn get(&self, name: &str) -> Option<Entry> {
-        self.names.get(name).map(|(entry, _)| *entry)
+        self.names.get(name).copied()
     }
 
     /// `prefix` + `name`, built directly: every element of a large model needs one.
@@ -128,7 +161,7 @@ impl Scope<'_> {
 
     /// Every local name, for "did you mean" hints.
     pub fn name_list(&self) -> impl Iterator<Item = &str> {
-        self.names.keys().copied()
+        self.names.keys().map(|key| key.0.name.as_str())
     }
 }
 

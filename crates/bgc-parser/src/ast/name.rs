@@ -41,6 +41,15 @@ impl Name {
         })
     }
 
+    /// The text's bytes, without the UTF-8 check that [`Name::as_str`] makes (about
+    /// 60 instructions, which a hash or a comparison of names need not pay).
+    pub fn as_bytes(&self) -> &[u8] {
+        match &self.0 {
+            Repr::Inline { len, bytes } => &bytes[..usize::from(*len)],
+            Repr::Heap(text) => text.as_bytes(),
+        }
+    }
+
     pub fn as_str(&self) -> &str {
         match &self.0 {
             // The bytes were copied whole from a `str`, so they are UTF-8.
@@ -73,7 +82,7 @@ impl Borrow<str> for Name {
 
 impl PartialEq for Name {
     fn eq(&self, other: &Name) -> bool {
-        self.as_str() == other.as_str()
+        self.as_bytes() == other.as_bytes()
     }
 }
 
@@ -81,19 +90,19 @@ impl Eq for Name {}
 
 impl PartialEq<str> for Name {
     fn eq(&self, other: &str) -> bool {
-        self.as_str() == other
+        self.as_bytes() == other.as_bytes()
     }
 }
 
 impl PartialEq<&str> for Name {
     fn eq(&self, other: &&str) -> bool {
-        self.as_str() == *other
+        self.as_bytes() == other.as_bytes()
     }
 }
 
 impl PartialEq<String> for Name {
     fn eq(&self, other: &String) -> bool {
-        self.as_str() == other
+        self.as_bytes() == other.as_bytes()
     }
 }
 
@@ -136,6 +145,12 @@ pub struct Segments(SegmentsRepr);
 enum SegmentsRepr {
     One([Ident; 1]),
     Many(Vec<Ident>),
+}
+
+impl Segments {
+    pub fn one(ident: Ident) -> Segments {
+        Segments(SegmentsRepr::One([ident]))
+    }
 }
 
 impl Deref for Segments {

@@ -5,8 +5,8 @@
 
 use super::Token;
 use crate::ast::{
-    Arg, BondChain, Decl, Expr, ExprKind, Ident, Law, Name, PortRef, Setting, SettingValue, Stmt,
-    Unit, UnitFactor,
+    Arg, BondChain, Decl, Expr, ExprKind, Ident, Law, Name, PortRef, Segments, Setting,
+    SettingValue, Stmt, Unit, UnitFactor,
 };
 use crate::span::{FileId, Span};
 
@@ -51,8 +51,16 @@ impl Fill<'_> {
         }
     }
 
-    fn idents<T: FromIterator<Ident>>(&self, idents: &[Ident]) -> T {
+    fn idents(&self, idents: &[Ident]) -> Vec<Ident> {
         idents.iter().map(|i| self.ident(i)).collect()
+    }
+
+    /// A path's segments; the one-segment case (most paths) built directly.
+    fn segments(&self, segments: &[Ident]) -> Segments {
+        match segments {
+            [one] => Segments::one(self.ident(one)),
+            many => self.idents(many).into(),
+        }
     }
 
     fn boxed(&self, expr: &Expr) -> Box<Expr> {
@@ -75,7 +83,7 @@ impl Fill<'_> {
                     span: self.span(unit.span),
                 }),
             },
-            ExprKind::Path(segments) => ExprKind::Path(self.idents(segments)),
+            ExprKind::Path(segments) => ExprKind::Path(self.segments(segments)),
             ExprKind::Unary { op, operand } => ExprKind::Unary {
                 op: *op,
                 operand: self.boxed(operand),
@@ -175,7 +183,7 @@ impl Fill<'_> {
                     .ends
                     .iter()
                     .map(|end| PortRef {
-                        segments: self.idents(&end.segments),
+                        segments: self.segments(&end.segments),
                         span: self.span(end.span),
                     })
                     .collect(),
