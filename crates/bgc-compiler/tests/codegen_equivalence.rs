@@ -13,7 +13,7 @@ use std::process::Command;
 use bgc_compiler::codegen::{self, RuntimeDep};
 use bgc_compiler::interp::Program;
 use bgc_compiler::ode::Node;
-use bgc_compiler::ode::{self, BinOp, CmpOp, Func, UnOp};
+use bgc_compiler::ode::{self, BinOp, CmpOp, Func, NodeId, UnOp};
 use bgc_runtime::{Options, SolverKind, Trace, simulate, write_csv};
 use interp_support::{Builder, cubic_loop, linear_loop, oscillator, switched};
 
@@ -253,6 +253,91 @@ fn compare(csv_i: &str, csv_c: &str, what: &str) {
     );
 }
 
+/// A 10-cell mass–spring–damper chain (20 states, so the generated code splits its
+/// stores, prints in demand order and pairs its divisions) whose last mass is driven
+/// by `a cos(w t)` from `t_on` on (a select whose arm holds the `cos`), with its exact
+/// Jacobian (66 entries, also split). Cell i: v_i = p_i/m, F_i = k q_i + c (v_{i-1} −
+/// v_i); ṗ_i = F_i − F_{i+1} (the last: F_n + drive), q̇_i = v_{i-1} − v_i.
+fn driven_chain() -> ode::System {
+    const N: usize = 10;
+    let mut b = Builder::new("DrivenChain");
+    let m = b.param_c("m", 1.5);
+    let k = b.param_c("k", 40.0);
+    let c = b.param_c("c", 0.7);
+    let a = b.param_c("a", 2.0);
+    let w = b.param_c("w", 9.0);
+    let t_on = b.param_c("t_on", 0.3);
+    let zero = b.c(0.0);
+    let states: Vec<(NodeId, NodeId)> = (1..=N)
+        .map(|i| {
+            let q0 = b.c(0.01 * i as f64);
+            (
+                b.state(&format!("m{i}.p"), zero),
+                b.state(&format!("k{i}.q"), q0),
+            )
+        })
+        .collect();
+    let t = b.time();
+    let on = b.relation(CmpOp::Ge, t, t_on, Some(t_on));
+    let wt = b.mul(w, t);
+    let wave = b.call1(Func::Cos, wt);
+    let wave = b.mul(a, wave);
+    let drive = b.if_(on, wave, zero);
+    let mut v_prev = zero;
+    let mut forces = Vec::new();
+    let mut rels = Vec::new();
+    for &(p, q) in &states {
+        let v = b.div(p, m);
+        let rel = b.sub(v_prev, v);
+        let spring = b.mul(k, q);
+        let damper = b.mul(c, rel);
+        forces.push(b.add(spring, damper));
+        rels.push(rel);
+        v_prev = v;
+    }
+    for i in 0..N {
+        let dp = if i + 1 < N {
+            b.sub(forces[i], forces[i + 1])
+        } else {
+            b.add(forces[i], drive)
+        };
+        b.derivative(dp);
+        b.derivative(rels[i]);
+    }
+    let cm = b.div(c, m);
+    let ncm = b.neg(cm);
+    let one = b.c(1.0);
+    let im = b.div(one, m);
+    let nim = b.neg(im);
+    let nk = b.neg(k);
+    let two = b.c(2.0);
+    let cm2 = b.mul(two, cm);
+    let ncm2 = b.neg(cm2);
+    let p = |i: usize| 2 * i as u32;
+    let q = |i: usize| 2 * i as u32 + 1;
+    for i in 0..N {
+        let (pi, qi) = (p(i), q(i));
+        // ṗ_i = F_i − F_{i+1}: F_i reads p_{i-1}, p_i, q_i; F_{i+1} reads p_i, p_{i+1}, q_{i+1}.
+        if i > 0 {
+            b.jacobian_entry(pi, p(i - 1), cm);
+        }
+        let own = if i + 1 < N { ncm2 } else { ncm };
+        b.jacobian_entry(pi, pi, own);
+        b.jacobian_entry(pi, qi, k);
+        if i + 1 < N {
+            b.jacobian_entry(pi, p(i + 1), cm);
+            b.jacobian_entry(pi, q(i + 1), nk);
+        }
+        if i > 0 {
+            b.jacobian_entry(qi, p(i - 1), im);
+        }
+        b.jacobian_entry(qi, pi, nim);
+    }
+    b.output("x_end", states[N - 1].1);
+    b.output("v_end", v_prev);
+    b.finish()
+}
+
 #[test]
 fn generated_crates_match_the_interpreter() {
     if !cargo_available() {
@@ -290,6 +375,14 @@ fn generated_crates_match_the_interpreter() {
             vec![
                 Run::new("dopri5", 2.0, Some(0.05)),
                 Run::new("rosenbrock23", 2.0, None),
+            ],
+        ),
+        (
+            "driven_chain",
+            driven_chain(),
+            vec![
+                Run::new("dopri5", 1.0, Some(0.05)),
+                Run::new("radau5", 1.0, None),
             ],
         ),
     ];
