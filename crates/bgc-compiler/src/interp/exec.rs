@@ -2,7 +2,7 @@
 //! no allocation, no lookups.
 
 use super::newton::{NewtonFailure, NewtonWork};
-use super::plan::{Kind, Op, Plan, Range};
+use super::plan::{Kind, Op, Plan, Range, arity};
 use super::program::{Block, Instr, call1, call2};
 use super::regs::Regs;
 
@@ -145,8 +145,8 @@ fn lanes3(g: &Range, r: &mut [f64], f: impl Fn(f64, f64, f64) -> f64) {
 
 /// A range: the common kinds as tight loops, the rest one instruction at a time.
 fn range(g: &Range, r: &mut [f64]) {
-    if g.dense {
-        return dense(g, r);
+    if g.sliced {
+        return sliced(g, r);
     }
     match g.kind {
         Kind::Copy => lanes1(g, r, |a| a),
@@ -163,14 +163,52 @@ fn range(g: &Range, r: &mut [f64]) {
     }
 }
 
-/// A range over slices: the destination block lies above every source block, so the
-/// buffer splits there and the loops run without index arithmetic (and vectorise).
-fn dense(g: &Range, r: &mut [f64]) {
+/// The registers a lane covers over `n` elements: `start ..= start + (n - 1) * step`.
+fn span(l: super::plan::Lane, n: usize) -> (usize, usize) {
+    (l.start as usize, (n - 1) * l.step as usize + 1)
+}
+
+/// A range over slices: the destination's span is disjoint from every source's and
+/// no lane steps backwards, so the buffer splits around the destination and the loops
+/// index plain slices (and, when every lane steps by one, vectorise).
+fn sliced(g: &Range, r: &mut [f64]) {
     let n = g.n as usize;
-    let (lo, hi) = r.split_at_mut(g.d.start as usize);
-    let out = &mut hi[..n];
-    let src = |k: usize| &lo[g.s[k].start as usize..][..n];
+    let (d0, dl) = span(g.d, n);
+    let (lo, rest) = r.split_at_mut(d0);
+    let (out, hi) = rest.split_at_mut(dl);
+    let src = |k: usize| {
+        let (s0, sl) = span(g.s[k], n);
+        if s0 < d0 {
+            &lo[s0..][..sl]
+        } else {
+            &hi[s0 - d0 - dl..][..sl]
+        }
+    };
+    let unit = |k: usize| g.s[k].step == 1;
+    if g.d.step == 1 && (0..arity(g.kind)).all(unit) {
+        return dense(g.kind, out, src);
+    }
+    let (ds, st) = (g.d.step as usize, g.s.map(|l| l.step as usize));
+    let lanes = Strided { n, ds, st };
     match g.kind {
+        Kind::Copy => lanes.map1(out, src(0), |a| a),
+        Kind::Neg => lanes.map1(out, src(0), |a| -a),
+        Kind::Square => lanes.map1(out, src(0), |a| a * a),
+        Kind::Add => lanes.map2(out, src(0), src(1), |a, b| a + b),
+        Kind::Sub => lanes.map2(out, src(0), src(1), |a, b| a - b),
+        Kind::Mul => lanes.map2(out, src(0), src(1), |a, b| a * b),
+        Kind::Div => lanes.map2(out, src(0), src(1), |a, b| a / b),
+        Kind::MulAdd => lanes.map3(out, [src(0), src(1), src(2)], |a, b, c| a * b + c),
+        Kind::MulSub => lanes.map3(out, [src(0), src(1), src(2)], |a, b, c| a * b - c),
+        Kind::NegMulAdd => lanes.map3(out, [src(0), src(1), src(2)], |a, b, c| c - a * b),
+        _ => panic!("no slice loop for {:?}", g.kind),
+    }
+}
+
+/// Every lane steps by one: plain zipped slices.
+#[inline(always)]
+fn dense<'a>(kind: Kind, out: &mut [f64], src: impl Fn(usize) -> &'a [f64]) {
+    match kind {
         Kind::Copy => out.copy_from_slice(src(0)),
         Kind::Neg => map1(out, src(0), |a| -a),
         Kind::Square => map1(out, src(0), |a| a * a),
@@ -181,7 +219,38 @@ fn dense(g: &Range, r: &mut [f64]) {
         Kind::MulAdd => map3(out, src(0), src(1), src(2), |a, b, c| a * b + c),
         Kind::MulSub => map3(out, src(0), src(1), src(2), |a, b, c| a * b - c),
         Kind::NegMulAdd => map3(out, src(0), src(1), src(2), |a, b, c| c - a * b),
-        _ => panic!("no slice loop for {:?}", g.kind),
+        _ => panic!("no slice loop for {kind:?}"),
+    }
+}
+
+/// Element `j` of a lane is at `j * step` of its slice (the step may be 0: a value
+/// repeated).
+struct Strided {
+    n: usize,
+    ds: usize,
+    st: [usize; 3],
+}
+
+impl Strided {
+    #[inline(always)]
+    fn map1(&self, out: &mut [f64], a: &[f64], f: impl Fn(f64) -> f64) {
+        for j in 0..self.n {
+            out[j * self.ds] = f(a[j * self.st[0]]);
+        }
+    }
+
+    #[inline(always)]
+    fn map2(&self, out: &mut [f64], a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) {
+        for j in 0..self.n {
+            out[j * self.ds] = f(a[j * self.st[0]], b[j * self.st[1]]);
+        }
+    }
+
+    #[inline(always)]
+    fn map3(&self, out: &mut [f64], [a, b, c]: [&[f64]; 3], f: impl Fn(f64, f64, f64) -> f64) {
+        for j in 0..self.n {
+            out[j * self.ds] = f(a[j * self.st[0]], b[j * self.st[1]], c[j * self.st[2]]);
+        }
     }
 }
 

@@ -20,7 +20,7 @@ use bgc_runtime::{Crossing, System};
 use crate::ode::{self, CmpOp};
 use exec::Failure;
 use newton::NewtonWork;
-use plan::Plan;
+use plan::{Layout, Plan};
 use program::{Lowered, RegKind};
 use regs::{Buffer, Regs};
 
@@ -144,7 +144,9 @@ impl Program {
             (&code.outputs, &code.output_values),
             (&code.jacobian, &code.jacobian_values),
         ]
-        .map(|(program, results)| plan::plan(program, results, &persistent, &mut next));
+        .map(|(program, results)| {
+            plan::plan(program, results, &persistent, &code.states, &mut next)
+        });
         let plans = Plans {
             rhs,
             roots,
@@ -254,6 +256,42 @@ struct Parts<'a> {
 #[inline(always)]
 fn call<R: Regs + ?Sized>(r: &mut R, p: Parts<'_>, t: f64, x: &[f64], out: &mut [f64]) -> Failure {
     r.set(p.code.time, t);
+    if let Some((block, layout)) = p.plan.states {
+        let n = p.code.states.len();
+        let block = &mut r.slice()[block..block + n];
+        match x.get(..n) {
+            Some(x) => spread(x, block, layout),
+            // Too few values (never from the runtime): those there, one by one.
+            None => (x.iter().enumerate()).for_each(|(i, &v)| block[layout.at(i, n)] = v),
+        }
+    } else {
+        load_states(r, &p, x);
+    }
+    let mut failure: Failure = None;
+    exec::run(p.plan, r, &p.code.blocks, p.work, &mut failure);
+    match &p.plan.gather {
+        Some(regs) => {
+            for (o, &reg) in out.iter_mut().zip(regs) {
+                *o = r.get(reg);
+            }
+        }
+        None => {
+            let n = p.plan.n_out;
+            let block = &r.slice()[p.plan.out..p.plan.out + n];
+            match out.get_mut(..n) {
+                Some(out) => collect(block, out, p.plan.out_layout),
+                // Room for fewer (never from the runtime): those, one by one.
+                None => (out.iter_mut().enumerate())
+                    .for_each(|(i, o)| *o = block[p.plan.out_layout.at(i, n)]),
+            }
+        }
+    }
+    failure
+}
+
+/// `x` into the lowered state registers.
+#[inline(always)]
+fn load_states<R: Regs + ?Sized>(r: &mut R, p: &Parts<'_>, x: &[f64]) {
     match p.state_base {
         // A few states are cheaper stored one by one than through memcpy.
         Some(base) if x.len() >= FEW => {
@@ -266,20 +304,46 @@ fn call<R: Regs + ?Sized>(r: &mut R, p: Parts<'_>, t: f64, x: &[f64], out: &mut 
             }
         }
     }
-    let mut failure: Failure = None;
-    exec::run(p.plan, r, &p.code.blocks, p.work, &mut failure);
-    match &p.plan.gather {
-        Some(regs) => {
-            for (o, &reg) in out.iter_mut().zip(regs) {
-                *o = r.get(reg);
-            }
+}
+
+/// `x` into `block` as `layout` places it (lane by lane).
+fn spread(x: &[f64], block: &mut [f64], layout: Layout) {
+    let k = layout.k as usize;
+    let m = x.len() / k;
+    if k == 2 {
+        let (a, b) = block.split_at_mut(m);
+        for ((pair, a), b) in x.chunks_exact(2).zip(a).zip(b) {
+            (*a, *b) = (pair[0], pair[1]);
         }
-        None => {
-            let n = out.len().min(p.plan.n_out);
-            out[..n].copy_from_slice(&r.slice()[p.plan.out..p.plan.out + n]);
+        return;
+    }
+    for (lane, dst) in block.chunks_exact_mut(m.max(1)).enumerate() {
+        for (d, &v) in dst.iter_mut().zip(x[lane..].iter().step_by(k)) {
+            *d = v;
         }
     }
-    failure
+}
+
+/// The inverse of [`spread`]: `block`, laid out by `layout`, into `out` in order.
+fn collect(block: &[f64], out: &mut [f64], layout: Layout) {
+    let k = layout.k as usize;
+    if k == 1 {
+        out.copy_from_slice(block);
+        return;
+    }
+    let m = out.len() / k;
+    if k == 2 {
+        let (a, b) = block.split_at(m);
+        for ((pair, &a), &b) in out.chunks_exact_mut(2).zip(a).zip(b) {
+            (pair[0], pair[1]) = (a, b);
+        }
+        return;
+    }
+    for (lane, src) in block.chunks_exact(m.max(1)).enumerate() {
+        for (o, &v) in out[lane..].iter_mut().step_by(k).zip(src) {
+            *o = v;
+        }
+    }
 }
 
 /// The first of `regs` when they are consecutive.

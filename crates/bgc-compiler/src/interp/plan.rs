@@ -57,15 +57,33 @@ pub(super) struct Lane {
 pub(super) struct Range {
     pub kind: Kind,
     pub n: u32,
-    /// The destination and every source step by one and the sources lie below the
-    /// destination, so the range runs over plain slices.
-    pub dense: bool,
+    /// No lane steps backwards and the destination's registers lie apart from every
+    /// source's (see [`Range::sliceable`]), so the range runs over plain slices.
+    pub sliced: bool,
     pub d: Lane,
     /// The sources in [`split`] order; unused lanes are zero.
     pub s: [Lane; 3],
 }
 
 impl Range {
+    /// Whether the range can run over slices: its kind has a slice loop, the
+    /// destination steps forwards, the sources do not step backwards, and the span of
+    /// registers the destination covers overlaps no source's span.
+    pub fn sliceable(&self) -> bool {
+        let span = |l: Lane| {
+            let first = l.start as i64;
+            (first, first + l.step as i64 * (self.n as i64 - 1))
+        };
+        let (d0, d1) = span(self.d);
+        slice_loop(self.kind)
+            && self.n > 0
+            && self.d.step > 0
+            && self.s[..arity(self.kind)].iter().all(|&l| {
+                let (s0, s1) = span(l);
+                l.step >= 0 && (s1 < d0 || s0 > d1)
+            })
+    }
+
     /// The `j`-th instruction of the range.
     pub fn at(&self, j: u32) -> Instr {
         let reg = |l: Lane| (l.start as i64 + l.step as i64 * j as i64) as Reg;
@@ -82,10 +100,14 @@ impl Range {
 pub(super) struct Plan {
     pub ops: Vec<Op>,
     pub ranges: Vec<Range>,
-    /// The registers holding the results, side by side: `out..out + n_out`, unless
-    /// `gather` is set.
+    /// The registers holding the results, side by side: `out..out + n_out` in the
+    /// order of `out_layout`, unless `gather` is set.
     pub out: usize,
     pub n_out: usize,
+    pub out_layout: Layout,
+    /// Where the states are loaded: `Some((block, layout))` puts `x[i]` in register
+    /// `block + layout.at(i, n)`; `None`, in the lowered state registers.
+    pub states: Option<(usize, Layout)>,
     /// Where the results are read from, one register each, when they are too few to
     /// be worth copying side by side (each copy would be a dispatch of its own).
     pub gather: Option<Vec<Reg>>,
@@ -94,12 +116,34 @@ pub(super) struct Plan {
     pub fills: Vec<(usize, usize, Reg)>,
 }
 
+/// How `n` values (states, results) lie in a block: with `k` lanes interleaved in the
+/// vector (every `k`-th value belongs to one lane, as a chain's cells alternate
+/// momentum and displacement), lane by lane in the block. `k = 1`: in order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Layout {
+    pub k: u32,
+}
+
+impl Default for Layout {
+    fn default() -> Layout {
+        Layout { k: 1 }
+    }
+}
+
+impl Layout {
+    /// The position in the block of value `i` of `n` (`n` a multiple of `k`).
+    pub fn at(self, i: usize, n: usize) -> usize {
+        let k = self.k as usize;
+        (i % k) * (n / k) + i / k
+    }
+}
+
 impl Plan {
     /// The register holding result `i`.
     pub fn result(&self, i: usize) -> usize {
         match &self.gather {
             Some(regs) => regs[i] as usize,
-            None => self.out + i,
+            None => self.out + self.out_layout.at(i, self.n_out),
         }
     }
 
@@ -166,6 +210,24 @@ pub(super) fn join(kind: Kind, d: Reg, [a, b, c]: [Reg; 3]) -> Instr {
     }
 }
 
+/// Whether ranges of `kind` have a loop over slices (the others run one instruction
+/// at a time).
+pub(super) fn slice_loop(kind: Kind) -> bool {
+    matches!(
+        kind,
+        Kind::Copy
+            | Kind::Neg
+            | Kind::Square
+            | Kind::Add
+            | Kind::Sub
+            | Kind::Mul
+            | Kind::Div
+            | Kind::MulAdd
+            | Kind::MulSub
+            | Kind::NegMulAdd
+    )
+}
+
 /// How many source registers an instruction of `kind` reads.
 pub(super) fn arity(kind: Kind) -> usize {
     match kind {
@@ -208,13 +270,20 @@ pub(super) fn kind_key(kind: Kind) -> u32 {
 /// Schedule `code` into a plan whose results (the values of registers `results`) end
 /// up side by side in fresh registers. `persistent[r]` says register `r` keeps its
 /// value for the whole run (constants, params, hoisted values); fresh registers are
-/// taken from `*next` on.
-pub(super) fn plan(code: &[Instr], results: &[Reg], persistent: &[bool], next: &mut usize) -> Plan {
+/// taken from `*next` on. `states` are the lowered state registers, which the plan may
+/// load elsewhere (see [`Plan::states`]).
+pub(super) fn plan(
+    code: &[Instr],
+    results: &[Reg],
+    persistent: &[bool],
+    states: &[Reg],
+    next: &mut usize,
+) -> Plan {
     if code.iter().any(|i| matches!(i, Instr::Newton { .. })) {
         return schedule::with_newton(code, results, persistent.len(), next);
     }
     let items = schedule::items(code, persistent.len());
-    let mut plan = renumber::renumber(&items, results, persistent, next);
+    let mut plan = renumber::renumber(&items, results, persistent, states, next);
     fuse::fuse(&mut plan);
     plan
 }

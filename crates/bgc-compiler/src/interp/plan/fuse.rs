@@ -91,8 +91,10 @@ fn read_counts(plan: &Plan) -> Vec<u32> {
             note(d, 0);
         }
     }
-    if let Some(regs) = &plan.gather {
-        regs.iter().for_each(|&r| note(r, 1));
+    match &plan.gather {
+        Some(regs) => regs.iter().for_each(|&r| note(r, 1)),
+        // The result block is read when the results are copied out.
+        None => (plan.out..plan.out + plan.n_out).for_each(|r| note(r as Reg, 1)),
     }
     reads
 }

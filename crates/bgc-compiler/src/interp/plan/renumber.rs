@@ -1,8 +1,9 @@
-//! Fresh, side-by-side registers for a program without Newton blocks: each range
-//! writes a block of its own, so the ranges that read it see contiguous sources.
-//! A source that steps otherwise is first gathered into a block (or, when it is a
-//! value fixed for the run repeated, filled once after setup), and the range then
-//! runs over plain slices.
+//! Fresh registers for a program without Newton blocks: each range writes a block of
+//! its own, so the ranges that read it see evenly stepping sources, and a value that
+//! is one of the program's results is written straight into its slot of the result
+//! block. Ranges read their sources where they lie, by slices, whatever their step;
+//! a source that steps backwards is first gathered into a block (or, when it is a
+//! value fixed for the run repeated, filled once after setup).
 //!
 //! Renaming is sound because every register a program reads is either written earlier
 //! in the same program or keeps its value between calls (time, states, modes,
@@ -11,12 +12,17 @@
 use std::collections::HashMap;
 
 use super::schedule::Item;
-use super::{Kind, Lane, Op, Plan, Range, arity, split};
+use super::{Kind, Lane, Layout, Op, Plan, Range, arity, split};
 use crate::interp::program::{Instr, Reg};
 
 struct Renamer<'a> {
     /// Lowered register → its new name, for registers this program writes.
     name: HashMap<Reg, Reg>,
+    /// Lowered register → the result slot it is written into (registers written once
+    /// whose value is a result; the first such result when it is repeated).
+    slot: HashMap<Reg, Reg>,
+    /// The first register of the result block.
+    out: Reg,
     persistent: &'a [bool],
     next: &'a mut usize,
     /// Contiguous copies already made of a lane: (start, step, n) → block.
@@ -25,18 +31,72 @@ struct Renamer<'a> {
 }
 
 /// Turn scheduled items into a plan with fresh registers from `*next` on.
+/// Results are written in place where that keeps every range's sources stepping
+/// evenly; when it does not (fewer ops without), they are copied at the end instead.
 pub(super) fn renumber(
     items: &[Item],
     results: &[Reg],
     persistent: &[bool],
+    states: &[Reg],
     next: &mut usize,
 ) -> Plan {
+    let start = *next;
+    let in_place = renumber_with(items, results, persistent, states, next, true);
+    let mut copied_next = start;
+    let copied = renumber_with(items, results, persistent, states, &mut copied_next, false);
+    if copied.ops.len() < in_place.ops.len() {
+        *next = copied_next;
+        return copied;
+    }
+    in_place
+}
+
+fn renumber_with(
+    items: &[Item],
+    results: &[Reg],
+    persistent: &[bool],
+    states: &[Reg],
+    next: &mut usize,
+    in_place: bool,
+) -> Plan {
+    let out = *next as Reg;
+    *next += results.len();
+    let slot = if in_place {
+        result_slots(items, results)
+    } else {
+        HashMap::new()
+    };
+    let out_layout = if in_place {
+        interleaving(items, |r| slot.get(&r).copied(), results.len())
+    } else {
+        Layout::default()
+    };
+    let mut name = HashMap::new();
+    let mut plan = Plan {
+        n_out: results.len(),
+        out_layout,
+        ..Plan::default()
+    };
+    let index: HashMap<Reg, Reg> = (states.iter().enumerate())
+        .map(|(i, &r)| (r, i as Reg))
+        .collect();
+    let state_layout = reading_interleaving(items, |r| index.get(&r).copied(), states.len());
+    if state_layout.k > 1 {
+        let block = *next;
+        *next += states.len();
+        for (i, &r) in states.iter().enumerate() {
+            name.insert(r, (block + state_layout.at(i, states.len())) as Reg);
+        }
+        plan.states = Some((block, state_layout));
+    }
     let mut r = Renamer {
-        name: HashMap::new(),
+        name,
+        slot,
+        out,
         persistent,
         next,
         blocks: HashMap::new(),
-        plan: Plan::default(),
+        plan,
     };
     for item in items {
         match *item {
@@ -46,6 +106,88 @@ pub(super) fn renumber(
     }
     r.results(results);
     r.plan
+}
+
+/// The interleaving of `n` values (by `index`, the value a register holds, if any)
+/// that the ranges' destinations step through, when they all step alike.
+fn interleaving(items: &[Item], index: impl Fn(Reg) -> Option<Reg>, n: usize) -> Layout {
+    common_step(
+        items.iter().filter_map(|item| match item {
+            Item::Range(g) => Some((g.d, g.n)),
+            Item::One(_) => None,
+        }),
+        index,
+        n,
+    )
+}
+
+/// The interleaving of `n` values (by `index`) that the ranges' sources step
+/// through, when they all step alike.
+fn reading_interleaving(items: &[Item], index: impl Fn(Reg) -> Option<Reg>, n: usize) -> Layout {
+    common_step(
+        items.iter().flat_map(|item| {
+            let lanes = match item {
+                Item::Range(g) => &g.s[..arity(g.kind)],
+                Item::One(_) => &[][..],
+            };
+            let n = match item {
+                Item::Range(g) => g.n,
+                Item::One(_) => 0,
+            };
+            lanes.iter().map(move |&l| (l, n))
+        }),
+        index,
+        n,
+    )
+}
+
+/// `k` when every lane of `lanes` that covers values (by `index`) steps through them
+/// by the same `k > 1` and `k` divides `n`; else in order.
+fn common_step(
+    lanes: impl Iterator<Item = (Lane, u32)>,
+    index: impl Fn(Reg) -> Option<Reg>,
+    n: usize,
+) -> Layout {
+    let mut k = None;
+    for (lane, len) in lanes {
+        let at = |j: u32| index((lane.start as i64 + lane.step as i64 * j as i64) as Reg);
+        let (Some(first), Some(second)) = (at(0), at(1)) else {
+            continue;
+        };
+        let step = second as i64 - first as i64;
+        let even =
+            (0..len).all(|j| at(j).map(|v| v as i64) == Some(first as i64 + step * j as i64));
+        match (even, k) {
+            (false, _) => return Layout::default(),
+            (true, None) => k = Some(step),
+            (true, Some(s)) if s == step => {}
+            _ => return Layout::default(),
+        }
+    }
+    match k {
+        Some(k) if k > 1 && n.is_multiple_of(k as usize) => Layout { k: k as u32 },
+        _ => Layout::default(),
+    }
+}
+
+/// Per lowered register written exactly once by `items` and named in `results`, the
+/// first result slot naming it.
+fn result_slots(items: &[Item], results: &[Reg]) -> HashMap<Reg, Reg> {
+    let mut writes: HashMap<Reg, u32> = HashMap::new();
+    let mut note = |ins: Instr| *writes.entry(split(ins).1).or_default() += 1;
+    for item in items {
+        match *item {
+            Item::One(ins) => note(ins),
+            Item::Range(g) => (0..g.n).for_each(|j| note(g.at(j))),
+        }
+    }
+    let mut slot = HashMap::new();
+    for (i, &r) in results.iter().enumerate() {
+        if writes.get(&r) == Some(&1) {
+            slot.entry(r).or_insert(i as Reg);
+        }
+    }
+    slot
 }
 
 impl Renamer<'_> {
@@ -67,7 +209,10 @@ impl Renamer<'_> {
     fn one(&mut self, ins: Instr) {
         let (kind, d, s) = split(ins);
         let s = s.map(|r| self.get(r));
-        let nd = self.fresh(1);
+        let nd = match self.slot.get(&d) {
+            Some(&i) => self.position(i),
+            None => self.fresh(1),
+        };
         self.name.insert(d, nd);
         self.plan.ops.push(Op::One(super::join(kind, nd, s)));
     }
@@ -86,17 +231,27 @@ impl Renamer<'_> {
             .then_some(Lane { start, step })
     }
 
-    /// A block holding `lane`'s `n` values side by side.
-    fn dense(&mut self, lane: Lane, n: u32) -> Reg {
-        if lane.step == 1 {
-            return lane.start;
+    /// `lane` as a slice loop reads it: where it lies when it steps forwards, else
+    /// a block holding its `n` values side by side (a value fixed for the run
+    /// repeated is filled once after setup; it then vectorises with the rest).
+    fn sliced_lane(&mut self, lane: Lane, n: u32) -> Lane {
+        let fixed = lane.step == 0 && self.persistent.get(lane.start as usize) == Some(&true);
+        if lane.step > 0 || (lane.step == 0 && !fixed) {
+            return lane;
         }
+        Lane {
+            start: self.dense(lane, n, fixed),
+            step: 1,
+        }
+    }
+
+    /// A block holding `lane`'s `n` values side by side.
+    fn dense(&mut self, lane: Lane, n: u32, fixed: bool) -> Reg {
         let key = (lane.start, lane.step, n);
         if let Some(&b) = self.blocks.get(&key) {
             return b;
         }
         let block = self.fresh(n);
-        let fixed = lane.step == 0 && self.persistent.get(lane.start as usize) == Some(&true);
         if fixed {
             self.plan
                 .fills
@@ -105,7 +260,7 @@ impl Renamer<'_> {
             self.push(Range {
                 kind: Kind::Copy,
                 n,
-                dense: false,
+                sliced: false,
                 d: Lane {
                     start: block,
                     step: 1,
@@ -130,74 +285,82 @@ impl Renamer<'_> {
                 }
             }
         }
-        // Kinds without a slice loop, and short ranges (where gathering would cost
-        // more than it saves), read their sources wherever they are.
-        let sliced = g.n >= DENSE_MIN
-            && !matches!(
-                g.kind,
-                Kind::Not
-                    | Kind::Pow
-                    | Kind::Cmp(_)
-                    | Kind::And
-                    | Kind::Or
-                    | Kind::Call1(_)
-                    | Kind::Call2(_)
-                    | Kind::Select
-            );
-        if sliced {
+        // Short ranges read their sources wherever they are: gathering would cost
+        // more than it saves.
+        if g.n >= DENSE_MIN && super::slice_loop(g.kind) {
             for lane in lanes.iter_mut().take(k) {
-                *lane = Lane {
-                    start: self.dense(*lane, g.n),
-                    step: 1,
-                };
+                *lane = self.sliced_lane(*lane, g.n);
             }
         }
-        let block = self.fresh(g.n);
-        for j in 0..g.n {
-            let old = (g.d.start as i64 + g.d.step as i64 * j as i64) as Reg;
-            self.name.insert(old, block + j);
-        }
-        self.push(Range {
+        let d = self.destination(g);
+        let range = Range {
             kind: g.kind,
             n: g.n,
-            dense: sliced,
-            d: Lane {
-                start: block,
-                step: 1,
-            },
+            sliced: false,
+            d,
             s: lanes,
+        };
+        self.push(Range {
+            sliced: range.sliceable(),
+            ..range
         });
+    }
+
+    /// Where a range writes: its result slots when every member's value is a result
+    /// and the slots step evenly forwards, else a fresh block.
+    fn destination(&mut self, g: Range) -> Lane {
+        let old = |j: u32| (g.d.start as i64 + g.d.step as i64 * j as i64) as Reg;
+        let slots: Option<Vec<Reg>> = (0..g.n)
+            .map(|j| self.slot.get(&old(j)).map(|&i| self.position(i)))
+            .collect();
+        let lane = slots.and_then(|slots| {
+            let step = i32::try_from(*slots.get(1)? as i64 - slots[0] as i64).ok()?;
+            let even = (slots.iter().enumerate())
+                .all(|(j, &s)| s as i64 == slots[0] as i64 + step as i64 * j as i64);
+            (step > 0 && even).then_some(Lane {
+                start: slots[0],
+                step,
+            })
+        });
+        let lane = lane.unwrap_or_else(|| Lane {
+            start: self.fresh(g.n),
+            step: 1,
+        });
+        for j in 0..g.n {
+            let new = (lane.start as i64 + lane.step as i64 * j as i64) as Reg;
+            self.name.insert(old(j), new);
+        }
+        lane
     }
 
     /// Copy the results into side-by-side registers after everything else, or when
     /// the copies form no range, read them where they are.
+    /// The register of result slot `i`.
+    fn position(&self, i: Reg) -> Reg {
+        self.out + self.plan.out_layout.at(i as usize, self.plan.n_out) as Reg
+    }
+
     fn results(&mut self, results: &[Reg]) {
         self.plan.n_out = results.len();
-        let out = *self.next as Reg;
-        let copies: Vec<Instr> = results
-            .iter()
-            .enumerate()
-            .map(|(i, &a)| Instr::Copy {
-                d: out + i as Reg,
-                a: self.get(a),
-            })
+        let copies: Vec<Instr> = (results.iter().enumerate())
+            .map(|(i, &a)| (self.position(i as Reg), self.get(a)))
+            .filter(|(d, a)| d != a)
+            .map(|(d, a)| Instr::Copy { d, a })
             .collect();
         let mut items = Vec::new();
         super::schedule::ranges(&copies, &mut items);
-        if items.iter().all(|item| matches!(item, Item::One(_))) {
+        if !items.is_empty() && items.iter().all(|item| matches!(item, Item::One(_))) {
             self.plan.gather = Some(results.iter().map(|&a| self.get(a)).collect());
             return;
         }
-        self.fresh(results.len() as u32);
-        self.plan.out = out as usize;
+        self.plan.out = self.out as usize;
         for item in items {
             match item {
                 Item::One(ins) => self.plan.ops.push(Op::One(ins)),
-                Item::Range(g) => {
-                    let dense =
-                        g.d.step == 1 && g.s[0].step == 1 && g.s[0].start + g.n <= g.d.start;
-                    self.push(Range { dense, ..g });
-                }
+                Item::Range(g) => self.push(Range {
+                    sliced: g.sliceable(),
+                    ..g
+                }),
             }
         }
     }

@@ -179,7 +179,7 @@ pub(super) fn ranges(group: &[Instr], out: &mut Vec<Item>) {
             out.push(Item::Range(Range {
                 kind,
                 n: members.len() as u32,
-                dense: false,
+                sliced: false,
                 d: lane(d, d1),
                 s: [lane(s[0], s1[0]), lane(s[1], s1[1]), lane(s[2], s1[2])],
             }));

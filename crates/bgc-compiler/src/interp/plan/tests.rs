@@ -1,7 +1,7 @@
 //! Plans compute bit for bit what the lowered code computes, with fewer dispatches
 //! when registers step evenly.
 
-use super::{Op, plan};
+use super::{Kind, Layout, Op, Plan, plan};
 use crate::interp::exec;
 use crate::interp::program::{Instr, Reg};
 
@@ -56,18 +56,62 @@ fn chain(n: u32) -> (Vec<Instr>, Vec<Reg>, usize) {
 }
 
 fn run(code: &[Instr], results: &[Reg], n_regs: usize, regs: &[f64]) -> (Vec<u64>, usize) {
+    let (out, p) = run_with_states(code, results, n_regs, regs, &[]);
+    (out, p.ops.len())
+}
+
+/// Plan `code` with `states` as its state registers and run it, loading the states
+/// where the plan wants them (from their lowered registers in `regs`).
+fn run_with_states(
+    code: &[Instr],
+    results: &[Reg],
+    n_regs: usize,
+    regs: &[f64],
+    states: &[Reg],
+) -> (Vec<u64>, Plan) {
     let persistent: Vec<bool> = (0..n_regs).map(|r| r < 2).collect();
     let mut next = n_regs;
-    let p = plan(code, results, &persistent, &mut next);
+    let p = plan(code, results, &persistent, states, &mut next);
     let mut r = regs.to_vec();
     r.resize(next, 0.0);
+    if let Some((block, layout)) = p.states {
+        for (i, &s) in states.iter().enumerate() {
+            r[block + layout.at(i, states.len())] = regs[s as usize];
+        }
+    }
     for &(block, n, reg) in &p.fills {
         let v = r[reg as usize];
         r[block..block + n].fill(v);
     }
     exec::run(&p, &mut r[..], &[], &mut [], &mut None);
     let out = (0..p.n_out).map(|i| r[p.result(i)].to_bits()).collect();
-    (out, p.ops.len())
+    (out, p)
+}
+
+/// A chain's momenta and displacements alternate in the state vector: the plan loads
+/// them lane by lane, so every range reads side-by-side registers and nothing is
+/// gathered.
+#[test]
+fn interleaved_states_are_loaded_side_by_side() {
+    for n in [9, 40] {
+        let (code, results, n_regs) = chain(n);
+        let states: Vec<Reg> = (2..2 + 2 * n).collect();
+        let mut rng = fastrand::Rng::with_seed(7 + n as u64);
+        let regs: Vec<f64> = (0..n_regs).map(|_| rng.f64() * 2.0 - 1.0).collect();
+        let mut scalar = regs.clone();
+        exec::run_straight(&code, &mut scalar[..]);
+        let expected: Vec<u64> = results
+            .iter()
+            .map(|&r| scalar[r as usize].to_bits())
+            .collect();
+        let (got, p) = run_with_states(&code, &results, n_regs, &regs, &states);
+        assert_eq!(got, expected, "{n} cells");
+        assert_eq!(p.states.map(|(_, l)| l), Some(Layout { k: 2 }));
+        // Div, Neg, Sub, Mul, MulAdd and the results' Sub, written in place.
+        assert_eq!(p.ops.len(), 6, "{n} cells: {:?}", p.ops);
+        assert!(p.ranges.iter().all(|g| g.sliced && g.kind != Kind::Copy));
+        assert_eq!(p.gather, None);
+    }
 }
 
 #[test]
@@ -104,7 +148,7 @@ fn newton_blocks_are_barriers() {
     ];
     let persistent = vec![false; 5];
     let mut next = 5;
-    let p = plan(&code, &[3, 4], &persistent, &mut next);
+    let p = plan(&code, &[3, 4], &persistent, &[], &mut next);
     let position = p
         .ops
         .iter()
