@@ -406,8 +406,6 @@ impl<'a> Flattener<'a> {
             to,
             span,
         });
-        self.element_bonds[from.element.index()].by_port[from.port as usize].push(id);
-        self.element_bonds[to.element.index()].by_port[to.port as usize].push(id);
         for link in links {
             self.links[link].bond = Some(id);
         }

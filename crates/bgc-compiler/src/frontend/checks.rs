@@ -18,12 +18,16 @@ fn usual_into(kind: ElementKind) -> Option<bool> {
 }
 
 impl Flattener<'_> {
-    /// Check bond counts and fill `Element::ports` from the bonds collected per port
-    /// (moved, not copied: the per-port lists are not needed afterwards).
+    /// Check bond counts and fill `Element::ports` from the bonds at each port, in
+    /// the order they were joined in (bond order: a bond never joins an element to
+    /// itself). The ends are bucketed by element in one flat table, where a list per
+    /// port per element took 72 bytes and an allocation for each of 6 * 10^5 elements.
     pub fn check_structure(&mut self) {
-        let element_bonds = std::mem::take(&mut self.element_bonds);
-        for (index, bonds) in element_bonds.into_iter().enumerate() {
-            let [mut own, port1, port2] = bonds.by_port;
+        let (starts, ends) = ends_by_element(&self.graph);
+        for index in 0..self.graph.elements.len() {
+            let at = &ends[starts[index] as usize..starts[index + 1] as usize];
+            let on = |port: u8| at.iter().filter(move |(p, _)| *p == port).map(|(_, b)| *b);
+            let mut own: Vec<BondId> = on(0).collect();
             let element = &self.graph.elements[index];
             let (kind, name, span) = (element.kind, &element.name, element.span);
             if !self.excused.is_empty()
@@ -31,7 +35,7 @@ impl Flattener<'_> {
                     .excused
                     .contains(&crate::graph::ElementId(index as u32))
             {
-                own.extend(port1.iter().chain(&port2).copied());
+                own.extend(on(1).chain(on(2)));
                 self.graph.elements[index].ports = own;
                 continue;
             }
@@ -82,7 +86,7 @@ impl Flattener<'_> {
                     own
                 }
                 Some(_) => {
-                    for (port, count) in [(1usize, port1.len()), (2, port2.len())] {
+                    for (port, count) in [(1usize, on(1).count()), (2, on(2).count())] {
                         if count != 1 {
                             let what = if count == 0 {
                                 "not bonded".to_string()
@@ -102,9 +106,7 @@ impl Flattener<'_> {
                             );
                         }
                     }
-                    let mut ports = port1;
-                    ports.extend(port2);
-                    ports
+                    on(1).chain(on(2)).collect()
                 }
             };
             self.graph.elements[index].ports = ports;
@@ -141,6 +143,31 @@ impl Flattener<'_> {
             }
         }
     }
+}
+
+/// Every bond end grouped by element (a stable counting sort, so each element's ends
+/// stay in bond order): element `i`'s ends, as (port, bond), are
+/// `ends[starts[i]..starts[i + 1]]`.
+fn ends_by_element(graph: &crate::graph::BondGraph) -> (Vec<u32>, Vec<(u8, BondId)>) {
+    let mut starts = vec![0u32; graph.elements.len() + 1];
+    for bond in &graph.bonds {
+        for end in [bond.from, bond.to] {
+            starts[end.element.index() + 1] += 1;
+        }
+    }
+    for i in 1..starts.len() {
+        starts[i] += starts[i - 1];
+    }
+    let mut next = starts.clone();
+    let mut ends = vec![(0, BondId(0)); 2 * graph.bonds.len()];
+    for (id, bond) in graph.bonds.iter().enumerate() {
+        for end in [bond.from, bond.to] {
+            let slot = &mut next[end.element.index()];
+            ends[*slot as usize] = (end.port, BondId(id as u32));
+            *slot += 1;
+        }
+    }
+    (starts, ends)
 }
 
 fn short(path: &str) -> &str {

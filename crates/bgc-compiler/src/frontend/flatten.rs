@@ -10,7 +10,7 @@ use bgc_parser::{Diagnostic, Span};
 use super::codes;
 use super::imports::{ItemRef, Modules};
 use super::names::{did_you_mean, or_list};
-use super::scope::{Declared, ElementBonds, Entry, Link, NameMap, PortSlot, Scope, ScopeId};
+use super::scope::{Declared, Entry, Link, NameMap, PortSlot, Scope, ScopeId};
 use super::size::{CapsuleRef, INSTANCE_COST, MAX_ELEMENTS, Sizes};
 use crate::graph::{
     BondGraph, Element, ElementKind, Expr, Instance, InstanceId, Param, ParamId, Signal, SignalId,
@@ -52,8 +52,6 @@ pub struct Flattener<'a> {
     pub scopes: Vec<Scope<'a>>,
     pub links: Vec<Link>,
     pub ports: Vec<PortSlot>,
-    /// Per element, indexed like `graph.elements`.
-    pub element_bonds: Vec<ElementBonds>,
     /// Per element: its declaration and the scope it was declared in.
     pub element_decls: Vec<(&'a ast::Decl, ScopeId)>,
     pub pending: Vec<Pending<'a>>,
@@ -124,7 +122,6 @@ impl<'a> Flattener<'a> {
             scopes: Vec::new(),
             links: Vec::new(),
             ports: Vec::new(),
-            element_bonds: Vec::new(),
             element_decls: Vec::new(),
             pending: Vec::new(),
             experiment: None,
@@ -294,7 +291,6 @@ impl<'a> Flattener<'a> {
             }
         }
         self.graph.elements.reserve(elements);
-        self.element_bonds.reserve(elements);
         self.element_decls.reserve(elements);
         self.links.reserve(links);
         self.graph.bonds.reserve(links);
@@ -518,7 +514,6 @@ impl<'a> Flattener<'a> {
                 doc: decl.doc.clone(),
                 span: decl.name.span,
             });
-            self.element_bonds.push(ElementBonds::default());
             self.element_decls.push((decl, scope));
             if !self.declare(scope, &decl.name, Entry::Element(id)) {
                 // No bond can name it: its bond count would only repeat the clash.

@@ -199,10 +199,3 @@ pub struct PortSlot {
     /// The first outside bond, once seen.
     pub outside_bond: Option<Span>,
 }
-
-/// The bonds at one element while the graph is built, by port number (0 for
-/// one-ports and junctions, 1 and 2 for two-ports).
-#[derive(Debug, Default)]
-pub struct ElementBonds {
-    pub by_port: [Vec<BondId>; 3],
-}
