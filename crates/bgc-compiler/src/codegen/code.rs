@@ -241,13 +241,15 @@ fn layout(lowered: &Lowered, code: &[Instr], results: &[Reg]) -> Option<(Vec<Lin
     }
     let n_regs = lowered.regs.len();
     let split = splits(results);
+    let arms = lazy::arms(code, results, n_regs);
     let order: Vec<Item> = if split {
         demand_order(code, results, n_regs)
     } else {
-        let instrs = (0..code.len()).map(Item::Instr);
-        instrs.chain((0..results.len()).map(Item::Store)).collect()
+        let instrs = lazy::calls_first(code, &arms, n_regs).into_iter();
+        (instrs.map(Item::Instr))
+            .chain((0..results.len()).map(Item::Store))
+            .collect()
     };
-    let arms = lazy::arms(code, results, n_regs);
     let skip: Vec<bool> = arms.owner.iter().map(Option::is_some).collect();
     let lines = plan(code, &order, &skip, n_regs, split);
     Some((lines, arms))

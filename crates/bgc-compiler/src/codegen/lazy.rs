@@ -60,6 +60,54 @@ pub fn arms(code: &[Instr], results: &[Reg], n_regs: usize) -> Arms {
     Arms { owner, arms }
 }
 
+/// The top-level instructions of `code` in program order, except that selects whose
+/// arms call a function come first, with what they read: the quarter car's road
+/// `cos` printed after the strut's values kept eight of them live across the call
+/// (spilled and reloaded, +10 instructions per RHS on the bump).
+pub fn calls_first(code: &[Instr], arms: &Arms, n_regs: usize) -> Vec<usize> {
+    let def = definitions(code, n_regs);
+    let mut first = vec![false; code.len()];
+    let mut stack: Vec<usize> = (arms.arms.keys().copied())
+        .filter(|&s| {
+            let inside = subtree(arms, s);
+            inside
+                .iter()
+                .any(|&j| matches!(code[j], Instr::Call1 { .. } | Instr::Call2 { .. }))
+        })
+        .collect();
+    while let Some(i) = stack.pop() {
+        if first[i] {
+            continue;
+        }
+        first[i] = true;
+        for j in subtree(arms, i) {
+            for r in operands(code[j]).into_iter().flatten() {
+                let k = def[r as usize];
+                if k != NONE && arms.owner[k].is_none() && !first[k] {
+                    stack.push(k);
+                }
+            }
+        }
+    }
+    let top = (0..code.len()).filter(|&i| arms.owner[i].is_none());
+    let (mut order, rest): (Vec<usize>, Vec<usize>) = top.partition(|&i| first[i]);
+    order.extend(rest);
+    order
+}
+
+/// Select `s` and every instruction printed inside it, nested arms included.
+fn subtree(arms: &Arms, s: usize) -> Vec<usize> {
+    let mut all = vec![s];
+    let mut k = 0;
+    while k < all.len() {
+        if let Some(lists) = arms.arms.get(&all[k]) {
+            all.extend(lists.iter().flatten());
+        }
+        k += 1;
+    }
+    all
+}
+
 /// The instructions whose values reach nothing but `root`'s single read (by the
 /// select), in program order: `root`'s own instruction if that read is its only use,
 /// then, transitively, each operand all of whose uses lie inside the set.
@@ -117,6 +165,37 @@ mod tests {
         // after the select, so it stays outside.
         assert_eq!(arms.arms[&3], [vec![0, 1], vec![]]);
         assert_eq!(arms.owner, vec![Some(3), Some(3), None, None, None]);
+    }
+
+    #[test]
+    fn a_select_that_calls_comes_first_with_what_it_reads() {
+        // 0 is unrelated to the select (4), whose `then` arm calls cos (1, 2) and whose
+        // `else` arm (3) is a negation; 5 reads both.
+        let code = vec![
+            Instr::Add { d: 7, a: 1, b: 1 },
+            Instr::Call1 {
+                f: crate::ode::Func::Cos,
+                d: 2,
+                a: 0,
+            },
+            Instr::Mul { d: 3, a: 2, b: 1 },
+            Instr::Neg { d: 4, a: 1 },
+            Instr::Select {
+                d: 5,
+                c: 0,
+                a: 3,
+                b: 4,
+            },
+            Instr::Add { d: 6, a: 5, b: 7 },
+        ];
+        let arms = arms(&code, &[6], 8);
+        assert_eq!(arms.arms[&4], [vec![1, 2], vec![3]]);
+        assert_eq!(calls_first(&code, &arms, 8), vec![4, 0, 5]);
+        // Without the call the program order stays.
+        let mut plain = code.clone();
+        plain[1] = Instr::Neg { d: 2, a: 0 };
+        let arms = super::arms(&plain, &[6], 8);
+        assert_eq!(calls_first(&plain, &arms, 8), vec![0, 4, 5]);
     }
 
     #[test]
