@@ -23,11 +23,12 @@ const NONE: u32 = u32::MAX;
 
 /// A dense memo indexed by node id, for passes over (nearly) a whole DAG. Its pass
 /// number lets one table serve many independent passes without clearing it: an entry
-/// counts only when it was written in the current pass.
+/// counts only when it was written in the current pass. Each entry keeps its pass
+/// stamp beside its value, so a lookup touches one cache line, not two.
 #[derive(Default)]
 pub struct DenseMemo {
-    values: Vec<u32>,
-    stamps: Vec<u32>,
+    /// Per node id: (the pass that wrote it, the value).
+    entries: Vec<(u32, u32)>,
     pass: u32,
 }
 
@@ -35,8 +36,7 @@ impl DenseMemo {
     /// A memo with room for `nodes` ids (it grows when asked about more).
     pub fn with_capacity(nodes: usize) -> DenseMemo {
         DenseMemo {
-            values: vec![NONE; nodes],
-            stamps: vec![0; nodes],
+            entries: vec![(0, NONE); nodes],
             pass: 0,
         }
     }
@@ -46,8 +46,7 @@ impl DenseMemo {
         match self.pass.checked_add(1) {
             Some(next) => self.pass = next,
             None => {
-                self.values.fill(NONE);
-                self.stamps.fill(0);
+                self.entries.fill((0, NONE));
                 self.pass = 0;
             }
         }
@@ -56,18 +55,17 @@ impl DenseMemo {
 
 impl Memo for DenseMemo {
     fn get(&self, id: NodeId) -> Option<NodeId> {
-        let i = id.index();
-        (self.stamps.get(i) == Some(&self.pass) && self.values[i] != NONE)
-            .then(|| NodeId(self.values[i]))
+        match self.entries.get(id.index()) {
+            Some(&(stamp, value)) if stamp == self.pass && value != NONE => Some(NodeId(value)),
+            _ => None,
+        }
     }
     fn insert(&mut self, id: NodeId, value: NodeId) {
         let i = id.index();
-        if self.values.len() <= i {
-            let len = (i + 1).max(2 * self.values.len());
-            self.values.resize(len, NONE);
-            self.stamps.resize(len, 0);
+        if self.entries.len() <= i {
+            let len = (i + 1).max(2 * self.entries.len());
+            self.entries.resize(len, (0, NONE));
         }
-        self.values[i] = value.0;
-        self.stamps[i] = self.pass;
+        self.entries[i] = (self.pass, value.0);
     }
 }
