@@ -74,25 +74,26 @@ pub struct Flattener<'a> {
 }
 
 /// The built-in kind spelled `name`, if it is one.
-pub fn builtin_kind(name: &str) -> Option<ElementKind> {
+/// By bytes: a name's bytes need no UTF-8 check (see `ast::Name::as_bytes`).
+pub fn builtin_kind(name: &(impl AsRef<[u8]> + ?Sized)) -> Option<ElementKind> {
     use ElementKind::*;
-    let kind = match name {
-        "0" => Zero,
-        "1" => One,
-        "I" => I,
-        "C" => C,
-        "R" => R,
-        "Se" => Se,
-        "Sf" => Sf,
-        "TF" => TF,
-        "GY" => GY,
-        "MSe" => MSe,
-        "MSf" => MSf,
-        "MR" => MR,
-        "MTF" => MTF,
-        "MGY" => MGY,
-        "De" => De,
-        "Df" => Df,
+    let kind = match name.as_ref() {
+        b"0" => Zero,
+        b"1" => One,
+        b"I" => I,
+        b"C" => C,
+        b"R" => R,
+        b"Se" => Se,
+        b"Sf" => Sf,
+        b"TF" => TF,
+        b"GY" => GY,
+        b"MSe" => MSe,
+        b"MSf" => MSf,
+        b"MR" => MR,
+        b"MTF" => MTF,
+        b"MGY" => MGY,
+        b"De" => De,
+        b"Df" => Df,
         _ => return None,
     };
     Some(kind)

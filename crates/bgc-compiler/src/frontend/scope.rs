@@ -59,8 +59,8 @@ impl Entry {
 /// took 28 bytes (a model of 10^5 cells holds 6 * 10^5 names).
 pub type NameMap<'a> = HashMap<Declared<'a>, Entry, BuildHasherDefault<NameHasher>>;
 
-/// A declared name: hashed and compared by its text, so a map of them is looked up
-/// by `&str`.
+/// A declared name: hashed and compared by its text's bytes, so a map of them is
+/// looked up by a name's or a `str`'s bytes.
 #[derive(Clone, Copy, Debug)]
 pub struct Declared<'a>(pub &'a ast::Ident);
 
@@ -73,18 +73,16 @@ impl PartialEq for Declared<'_> {
 impl Eq for Declared<'_> {}
 
 impl Hash for Declared<'_> {
-    /// As `str` hashes through [`NameHasher`] (which keeps `Hasher::write_str` as
-    /// std writes it: the bytes, then `0xff`), which `Borrow<str>` requires; from the
-    /// bytes, so that declaring a name does not pay its UTF-8 check.
+    /// As the name's bytes hash, which `Borrow<[u8]>` requires: lookups go by bytes,
+    /// so that no lookup pays the UTF-8 check of `Name::as_str`.
     fn hash<H: Hasher>(&self, state: &mut H) {
-        state.write(self.0.name.as_bytes());
-        state.write_u8(0xff);
+        self.0.name.as_bytes().hash(state);
     }
 }
 
-impl Borrow<str> for Declared<'_> {
-    fn borrow(&self) -> &str {
-        self.0.name.as_str()
+impl Borrow<[u8]> for Declared<'_> {
+    fn borrow(&self) -> &[u8] {
+        self.0.name.as_bytes()
     }
 }
 
@@ -147,15 +145,15 @@ pub struct Scope<'a> {
 }
 
 impl Scope<'_> {
-    pub fn get(&self, name: &str) -> Option<Entry> {
-        self.names.get(name).copied()
+    pub fn get(&self, name: &(impl AsRef<[u8]> + ?Sized)) -> Option<Entry> {
+        self.names.get(name.as_ref()).copied()
     }
 
     /// `prefix` + `name`, built directly: every element of a large model needs one.
-    pub fn path(&self, name: &str) -> String {
-        let mut path = String::with_capacity(self.prefix.len() + name.len());
+    pub fn path(&self, name: &ast::Name) -> String {
+        let mut path = String::with_capacity(self.prefix.len() + name.as_bytes().len());
         path.push_str(&self.prefix);
-        path.push_str(name);
+        name.push_to(&mut path);
         path
     }
 

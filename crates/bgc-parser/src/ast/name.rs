@@ -50,6 +50,17 @@ impl Name {
         }
     }
 
+    /// Appends the text to `out`; an ASCII name (every identifier is one) byte by
+    /// byte, without the UTF-8 check of [`Name::as_str`].
+    pub fn push_to(&self, out: &mut String) {
+        let bytes = self.as_bytes();
+        if bytes.is_ascii() {
+            out.extend(bytes.iter().map(|&b| char::from(b)));
+        } else {
+            out.push_str(self.as_str());
+        }
+    }
+
     pub fn as_str(&self) -> &str {
         match &self.0 {
             // The bytes were copied whole from a `str`, so they are UTF-8.
@@ -71,6 +82,12 @@ impl Deref for Name {
 impl AsRef<str> for Name {
     fn as_ref(&self) -> &str {
         self.as_str()
+    }
+}
+
+impl AsRef<[u8]> for Name {
+    fn as_ref(&self) -> &[u8] {
+        self.as_bytes()
     }
 }
 
@@ -229,6 +246,9 @@ mod tests {
             assert_eq!(name.as_str(), text);
             assert_eq!(name, text);
             assert_eq!(format!("{name}|{name:?}"), format!("{text}|{text:?}"));
+            let mut pushed = String::from("a.");
+            name.push_to(&mut pushed);
+            assert_eq!(pushed, format!("a.{text}"));
         }
         // 14 bytes inline, 15 on the heap: the node size is set by the inline form.
         assert!(matches!(
