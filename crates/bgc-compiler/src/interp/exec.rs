@@ -2,7 +2,7 @@
 //! no allocation, no lookups.
 
 use super::newton::{NewtonFailure, NewtonWork};
-use super::plan::{Kind, Op, Plan, Range, arity};
+use super::plan::{Kind, Op, Plan, Range};
 use super::program::{Block, Instr, call1, call2};
 use super::regs::Regs;
 
@@ -16,7 +16,10 @@ fn truth(b: bool) -> f64 {
 
 /// Run `plan`, solving Newton blocks in place. A failed block leaves NaN in its
 /// variables (so the runtime's non-finite check stops the run) and is recorded in
-/// `failure` if nothing failed before.
+/// `failure` if nothing failed before. Inlined into each caller so that the hot loop
+/// is laid out with the call's own loads and stores (out of line it took ~10 more
+/// instructions per call on the quarter car).
+#[inline(always)]
 pub(super) fn run<R: Regs + ?Sized>(
     plan: &Plan,
     r: &mut R,
@@ -184,8 +187,7 @@ fn sliced(g: &Range, r: &mut [f64]) {
             &hi[s0 - d0 - dl..][..sl]
         }
     };
-    let unit = |k: usize| g.s[k].step == 1;
-    if g.d.step == 1 && (0..arity(g.kind)).all(unit) {
+    if g.unit {
         return dense(g.kind, out, src);
     }
     let (ds, st) = (g.d.step as usize, g.s.map(|l| l.step as usize));

@@ -60,12 +60,27 @@ pub(super) struct Range {
     /// No lane steps backwards and the destination's registers lie apart from every
     /// source's (see [`Range::sliceable`]), so the range runs over plain slices.
     pub sliced: bool,
+    /// Sliced, and every lane steps by one: the loops vectorise.
+    pub unit: bool,
     pub d: Lane,
     /// The sources in [`split`] order; unused lanes are zero.
     pub s: [Lane; 3],
 }
 
 impl Range {
+    /// The range with `sliced` and `unit` set as its lanes allow.
+    pub fn with_slicing(self) -> Range {
+        let sliced = self.sliceable();
+        let unit = sliced
+            && self.d.step == 1
+            && self.s[..arity(self.kind)].iter().all(|l| l.step == 1);
+        Range {
+            sliced,
+            unit,
+            ..self
+        }
+    }
+
     /// Whether the range can run over slices: its kind has a slice loop, the
     /// destination steps forwards, the sources do not step backwards, and the span of
     /// registers the destination covers overlaps no source's span.

@@ -261,6 +261,7 @@ impl Renamer<'_> {
                 kind: Kind::Copy,
                 n,
                 sliced: false,
+                unit: false,
                 d: Lane {
                     start: block,
                     step: 1,
@@ -297,13 +298,11 @@ impl Renamer<'_> {
             kind: g.kind,
             n: g.n,
             sliced: false,
+            unit: false,
             d,
             s: lanes,
         };
-        self.push(Range {
-            sliced: range.sliceable(),
-            ..range
-        });
+        self.push(range.with_slicing());
     }
 
     /// Where a range writes: its result slots when every member's value is a result
@@ -357,10 +356,7 @@ impl Renamer<'_> {
         for item in items {
             match item {
                 Item::One(ins) => self.plan.ops.push(Op::One(ins)),
-                Item::Range(g) => self.push(Range {
-                    sliced: g.sliceable(),
-                    ..g
-                }),
+                Item::Range(g) => self.push(g.with_slicing()),
             }
         }
     }

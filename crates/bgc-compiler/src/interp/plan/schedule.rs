@@ -180,6 +180,7 @@ pub(super) fn ranges(group: &[Instr], out: &mut Vec<Item>) {
                 kind,
                 n: members.len() as u32,
                 sliced: false,
+                unit: false,
                 d: lane(d, d1),
                 s: [lane(s[0], s1[0]), lane(s[1], s1[1]), lane(s[2], s1[2])],
             }));
