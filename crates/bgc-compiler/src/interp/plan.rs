@@ -71,9 +71,8 @@ impl Range {
     /// The range with `sliced` and `unit` set as its lanes allow.
     pub fn with_slicing(self) -> Range {
         let sliced = self.sliceable();
-        let unit = sliced
-            && self.d.step == 1
-            && self.s[..arity(self.kind)].iter().all(|l| l.step == 1);
+        let unit =
+            sliced && self.d.step == 1 && self.s[..arity(self.kind)].iter().all(|l| l.step == 1);
         Range {
             sliced,
             unit,
