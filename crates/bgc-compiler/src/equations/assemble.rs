@@ -67,9 +67,12 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block], deps: &Deps) -> ode::System
     let uses = count_uses(ctx, blocks, deps);
     let mut value_of: Vec<Option<NodeId>> = vec![None; ctx.unknowns.len()];
     let mut memo = DenseMemo::with_capacity(ctx.dag.nodes.len());
-    let mut vars: Vec<ode::VarInfo> = Vec::new();
-    let mut defs: Vec<Option<NodeId>> = Vec::new();
-    let mut steps = Vec::new();
+    // Sized up front: at 10^5 cells these grow to 3·10^5 entries, and each doubling
+    // copies megabytes that are no longer in cache.
+    let most = most_vars(ctx, blocks, &uses);
+    let mut vars: Vec<ode::VarInfo> = Vec::with_capacity(most);
+    let mut defs: Vec<Option<NodeId>> = Vec::with_capacity(most);
+    let mut steps = Vec::with_capacity(most);
     let new_var = |vars: &mut Vec<ode::VarInfo>, out: &mut Dag, name: String| {
         vars.push(ode::VarInfo { name });
         let k = (vars.len() - 1) as u32;
@@ -208,6 +211,20 @@ fn translate(
         _ => None,
     };
     rebuild(Some(&src.nodes), out, root, memo, &mut leaf)
+}
+
+/// An upper bound on the algebraic variables (and steps) `assemble` makes: assigned
+/// unknowns read twice or more, or named, and every Newton block's tears.
+fn most_vars(ctx: &Ctx<'_>, blocks: &[Block], uses: &[u32]) -> usize {
+    blocks
+        .iter()
+        .map(|block| match block {
+            Block::Assign(u) => {
+                usize::from(uses[*u as usize] >= 2 || ctx.unknowns[*u as usize].named)
+            }
+            Block::Newton(newton) => newton.tears.len() + 1,
+        })
+        .sum()
 }
 
 /// Two unnamed bonds between the same junctions share a name: the second becomes

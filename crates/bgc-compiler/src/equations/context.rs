@@ -128,12 +128,14 @@ impl<'g> Ctx<'g> {
                 true,
             ));
         }
+        // About two first-DAG nodes per unknown in bond graphs (a var and its
+        // definition); every unknown is read as a `Var` somewhere.
+        let mut dag = Dag::with_capacity(2 * unknowns.len());
+        dag.reserve_vars(unknowns.len());
         Ctx {
             graph,
             assignment,
-            // About two first-DAG nodes per unknown in bond graphs (a var and its
-            // definition).
-            dag: Dag::with_capacity(2 * unknowns.len()),
+            dag,
             unknowns,
             states: Vec::new(),
             state_of: vec![None; graph.elements.len()],

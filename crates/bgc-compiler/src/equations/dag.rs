@@ -114,6 +114,14 @@ impl Dag {
         }
     }
 
+    /// Make room in the dense table of `Var` leaves for variables `0..n`, so that
+    /// it is not grown (and copied) by doubling while a large model is lowered.
+    pub fn reserve_vars(&mut self, n: usize) {
+        if self.vars.len() < n {
+            self.vars.resize(n, NONE);
+        }
+    }
+
     pub fn node(&self, id: NodeId) -> Node {
         self.nodes[id.index()]
     }
