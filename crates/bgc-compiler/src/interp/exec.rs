@@ -176,6 +176,21 @@ fn span(l: super::plan::Lane, n: usize) -> (usize, usize) {
 /// index plain slices (and, when every lane steps by one, vectorise).
 fn sliced(g: &Range, r: &mut [f64]) {
     let n = g.n as usize;
+    if g.unit {
+        // Every lane covers exactly `n` registers: no spans to work out.
+        let d0 = g.d.start as usize;
+        let (lo, rest) = r.split_at_mut(d0);
+        let (out, hi) = rest.split_at_mut(n);
+        let src = |k: usize| {
+            let s0 = g.s[k].start as usize;
+            if s0 < d0 {
+                &lo[s0..][..n]
+            } else {
+                &hi[s0 - d0 - n..][..n]
+            }
+        };
+        return dense(g.kind, out, src);
+    }
     let (d0, dl) = span(g.d, n);
     let (lo, rest) = r.split_at_mut(d0);
     let (out, hi) = rest.split_at_mut(dl);
@@ -187,9 +202,6 @@ fn sliced(g: &Range, r: &mut [f64]) {
             &hi[s0 - d0 - dl..][..sl]
         }
     };
-    if g.unit {
-        return dense(g.kind, out, src);
-    }
     let (ds, st) = (g.d.step as usize, g.s.map(|l| l.step as usize));
     let lanes = Strided { n, ds, st };
     match g.kind {
