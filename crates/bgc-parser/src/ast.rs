@@ -135,8 +135,10 @@ impl PartialEq for Body {
     }
 }
 
-/// One statement of a model or capsule body. Every variant carries its doc comment
-/// (`///` lines just before it), if any.
+/// One statement of a model or capsule body. Every variant but an experiment carries
+/// its doc comment (`///` lines just before it), if any. A large body has millions of
+/// statements, so the enum is kept small (104 bytes): rare, large parts (a parameter's
+/// value, a declaration's doc and laws) are boxed.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Stmt {
     /// `port a, b;`
@@ -149,21 +151,21 @@ pub enum Stmt {
     Param {
         doc: Option<String>,
         name: Ident,
-        value: Option<Expr>,
+        value: Option<Box<Expr>>,
         span: Span,
     },
     /// `input u = 1;` (default optional)
     Input {
         doc: Option<String>,
         name: Ident,
-        default: Option<Expr>,
+        default: Option<Box<Expr>>,
         span: Span,
     },
     /// `output travel = spring.q;`
     Output {
         doc: Option<String>,
         name: Ident,
-        value: Expr,
+        value: Box<Expr>,
         span: Span,
     },
     /// `experiment { stop = 15 [s]; solver = "bdf"; }`
@@ -191,13 +193,44 @@ pub enum SettingValue {
 /// `KIND name (arg = expr, ...) { law; law }`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Decl {
-    pub doc: Option<String>,
     /// `0`, `1`, a built-in kind (`I`, `MSe`, …) or a capsule name, as written.
     pub kind: Ident,
     pub name: Ident,
-    pub args: Vec<Arg>,
-    pub laws: Vec<Law>,
+    /// A boxed slice, not a `Vec`: 8 bytes less in every statement, and no
+    /// allocation for a declaration without arguments.
+    pub args: Box<[Arg]>,
+    /// The doc comment and laws, which few declarations have: `None` when neither is
+    /// there, so a plain declaration carries one pointer for them, not 48 bytes.
+    pub extras: Option<Box<DeclExtras>>,
     pub span: Span,
+}
+
+/// What a declaration rarely has (see [`Decl::extras`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeclExtras {
+    pub doc: Option<String>,
+    pub laws: Vec<Law>,
+}
+
+impl DeclExtras {
+    /// The extras of a declaration with this doc and these laws: `None` for neither.
+    pub fn new(doc: Option<String>, laws: Vec<Law>) -> Option<Box<DeclExtras>> {
+        if doc.is_none() && laws.is_empty() {
+            return None;
+        }
+        Some(Box::new(DeclExtras { doc, laws }))
+    }
+}
+
+impl Decl {
+    pub fn doc(&self) -> Option<&String> {
+        self.extras.as_ref()?.doc.as_ref()
+    }
+
+    /// The laws in braces (empty when there are none).
+    pub fn laws(&self) -> &[Law] {
+        self.extras.as_ref().map_or(&[], |extras| &extras.laws)
+    }
 }
 
 /// `name = expr` inside a declaration's parentheses.

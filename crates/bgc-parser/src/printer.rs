@@ -86,10 +86,10 @@ fn stmt(stmt: &Stmt) -> Block {
         }
         Stmt::Param {
             doc, name, value, ..
-        } => named("param", name, value.as_ref()).with_doc(doc.as_ref()),
+        } => named("param", name, value.as_deref()).with_doc(doc.as_ref()),
         Stmt::Input {
             doc, name, default, ..
-        } => named("input", name, default.as_ref()).with_doc(doc.as_ref()),
+        } => named("input", name, default.as_deref()).with_doc(doc.as_ref()),
         Stmt::Output {
             doc, name, value, ..
         } => named("output", name, Some(value)).with_doc(doc.as_ref()),
@@ -127,14 +127,14 @@ fn decl(d: &Decl) -> Block {
             expr(&arg.value)
         )));
     }
-    for law in &d.laws {
+    for law in d.laws() {
         block.children.push(Block::new(format!(
             "law {} {}",
             law.lhs.name,
             expr(&law.rhs)
         )));
     }
-    block.with_doc(d.doc.as_ref())
+    block.with_doc(d.doc())
 }
 
 fn bonds(b: &BondChain) -> Block {

@@ -164,7 +164,7 @@ fn stmt_doc(stmt: &Stmt) -> Option<&String> {
         | Stmt::Param { doc, .. }
         | Stmt::Input { doc, .. }
         | Stmt::Output { doc, .. } => doc.as_ref(),
-        Stmt::Decl(decl) => decl.doc.as_ref(),
+        Stmt::Decl(decl) => decl.doc(),
         Stmt::Experiment { .. } | Stmt::Bonds(_) => None,
     }
 }
@@ -219,7 +219,8 @@ fn walk_stmt(stmt: &mut Stmt, f: &mut impl FnMut(&mut Span, Option<&str>)) {
                 walk_expr(&mut arg.value, f);
                 f(&mut arg.span, None);
             }
-            for law in &mut decl.laws {
+            let laws = decl.extras.iter_mut().flat_map(|extras| &mut extras.laws);
+            for law in laws {
                 ident(&mut law.lhs, f);
                 walk_expr(&mut law.rhs, f);
                 f(&mut law.span, None);

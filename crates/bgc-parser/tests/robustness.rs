@@ -165,7 +165,7 @@ fn a_one_megabyte_file_parses_completely() {
     };
     assert_eq!(last_mass.name.name, format!("m{}", cells - 1));
     assert_eq!(
-        last_mass.doc.as_deref(),
+        last_mass.doc().map(String::as_str),
         Some(format!("Cell {}.", cells - 1).as_str())
     );
 }

@@ -158,9 +158,9 @@ impl<'a> Flattener<'a> {
         }
         // Exactly as many as written (a linear argument adds one below): a first push
         // would reserve four, three of them never used in 10^5 elements.
-        let mut laws: Vec<Law> = Vec::with_capacity(decl.laws.len());
+        let mut laws: Vec<Law> = Vec::with_capacity(decl.laws().len());
         let law_vars = allowed_laws(kind);
-        for law in &decl.laws {
+        for law in decl.laws() {
             let lhs = law.lhs.name.as_str();
             if !law_vars.contains(&lhs) {
                 let message = if law_vars.is_empty() {
@@ -291,7 +291,7 @@ impl<'a> Flattener<'a> {
                 };
                 // A rejected law was already reported; "needs a law" would repeat it.
                 if let Some(needed) = needed
-                    && decl.laws.is_empty()
+                    && decl.laws().is_empty()
                 {
                     self.push_missing(decl, kind, needed);
                 }

@@ -182,9 +182,14 @@ impl<'a> Flattener<'a> {
                         span: *span,
                     });
                     self.declare(scope, name, Entry::Param(id));
-                    if let Some(value) =
-                        self.value_source(scope, call, &mut args, name, value.as_ref(), "parameter")
-                    {
+                    if let Some(value) = self.value_source(
+                        scope,
+                        call,
+                        &mut args,
+                        name,
+                        value.as_deref(),
+                        "parameter",
+                    ) {
                         self.pending.push(Pending::Param {
                             id,
                             value: value.0,
@@ -201,7 +206,7 @@ impl<'a> Flattener<'a> {
                     let id = self.add_signal(scope, name, SignalKind::Input, doc, *span);
                     self.declare(scope, name, Entry::Input(id));
                     if let Some(value) =
-                        self.value_source(scope, call, &mut args, name, default.as_ref(), "input")
+                        self.value_source(scope, call, &mut args, name, default.as_deref(), "input")
                     {
                         self.pending.push(Pending::Signal {
                             id,
@@ -512,7 +517,7 @@ impl<'a> Flattener<'a> {
                 initial: None,
                 ports: Vec::new(),
                 instance: self.scopes[scope].instance,
-                doc: decl.doc.clone(),
+                doc: decl.doc().cloned(),
                 span: decl.name.span,
             });
             self.element_decls.push((decl, scope));
@@ -633,7 +638,7 @@ impl<'a> Flattener<'a> {
         if self.too_large(scope, decl, (cmodule, index)) {
             return Entry::Broken;
         }
-        if let Some(law) = decl.laws.first() {
+        if let Some(law) = decl.laws().first() {
             self.diags.push(Diagnostic::error(
                 codes::INVALID_LAW,
                 law.span,

@@ -3,7 +3,7 @@
 use pest::iterators::Pair;
 
 use super::{Ctx, children, expr::lower_expr};
-use crate::ast::{Arg, BondChain, Decl, Law, PortRef, Setting, SettingValue, Stmt};
+use crate::ast::{Arg, BondChain, Decl, DeclExtras, Law, PortRef, Setting, SettingValue, Stmt};
 use crate::diag::Diagnostic;
 use crate::grammar::Rule;
 
@@ -27,7 +27,7 @@ pub(super) fn lower_stmt(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Result<Stmt, Di
             Stmt::Param {
                 doc,
                 name,
-                value,
+                value: value.map(Box::new),
                 span,
             }
         }
@@ -36,7 +36,7 @@ pub(super) fn lower_stmt(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Result<Stmt, Di
             Stmt::Input {
                 doc,
                 name,
-                default,
+                default: default.map(Box::new),
                 span,
             }
         }
@@ -46,7 +46,7 @@ pub(super) fn lower_stmt(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Result<Stmt, Di
             Stmt::Output {
                 doc,
                 name,
-                value,
+                value: Box::new(value),
                 span,
             }
         }
@@ -125,11 +125,10 @@ fn lower_decl(
         }
     }
     Ok(Decl {
-        doc,
         kind,
         name,
-        args,
-        laws,
+        args: args.into_boxed_slice(),
+        extras: DeclExtras::new(doc, laws),
         span,
     })
 }

@@ -5,7 +5,7 @@
 
 use super::Token;
 use crate::ast::{
-    Arg, BondChain, Decl, Expr, ExprKind, Ident, Law, Name, PortRef, Segments, Setting,
+    Arg, BondChain, Decl, DeclExtras, Expr, ExprKind, Ident, Law, Name, PortRef, Segments, Setting,
     SettingValue, Stmt, Unit, UnitFactor,
 };
 use crate::span::{FileId, Span};
@@ -127,7 +127,7 @@ impl Fill<'_> {
             } => Stmt::Param {
                 doc: None,
                 name: self.ident(name),
-                value: value.as_ref().map(|v| self.expr(v)),
+                value: value.as_ref().map(|v| Box::new(self.expr(v))),
                 span: self.span(*span),
             },
             Stmt::Input {
@@ -138,7 +138,7 @@ impl Fill<'_> {
             } => Stmt::Input {
                 doc: None,
                 name: self.ident(name),
-                default: default.as_ref().map(|v| self.expr(v)),
+                default: default.as_ref().map(|v| Box::new(self.expr(v))),
                 span: self.span(*span),
             },
             Stmt::Output {
@@ -146,7 +146,7 @@ impl Fill<'_> {
             } => Stmt::Output {
                 doc: None,
                 name: self.ident(name),
-                value: self.expr(value),
+                value: Box::new(self.expr(value)),
                 span: self.span(*span),
             },
             Stmt::Experiment { settings, span } => Stmt::Experiment {
@@ -154,7 +154,6 @@ impl Fill<'_> {
                 span: self.span(*span),
             },
             Stmt::Decl(decl) => Stmt::Decl(Decl {
-                doc: None,
                 kind: self.ident(&decl.kind),
                 name: self.ident(&decl.name),
                 args: decl
@@ -166,15 +165,17 @@ impl Fill<'_> {
                         span: self.span(a.span),
                     })
                     .collect(),
-                laws: decl
-                    .laws
-                    .iter()
-                    .map(|l| Law {
-                        lhs: self.ident(&l.lhs),
-                        rhs: self.expr(&l.rhs),
-                        span: self.span(l.span),
-                    })
-                    .collect(),
+                extras: DeclExtras::new(
+                    None,
+                    decl.laws()
+                        .iter()
+                        .map(|l| Law {
+                            lhs: self.ident(&l.lhs),
+                            rhs: self.expr(&l.rhs),
+                            span: self.span(l.span),
+                        })
+                        .collect(),
+                ),
                 span: self.span(decl.span),
             }),
             Stmt::Bonds(chain) => Stmt::Bonds(BondChain {

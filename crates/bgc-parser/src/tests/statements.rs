@@ -215,3 +215,14 @@ fn expression_spans() {
     assert_eq!(&text[lhs.span.range()], "-(x + 1)");
     assert_eq!(&text[rhs.span.range()], "if x then 2 else 3");
 }
+
+/// A body of 10^5 chain cells holds 1.1 million statements, so each byte of `Stmt`
+/// is a megabyte: the rare, large parts are boxed to keep the enum at the size of a
+/// declaration's two names, its arguments, one pointer and a span.
+#[test]
+fn a_statement_stays_small() {
+    use crate::ast::{Decl, Expr, Stmt};
+    assert_eq!(std::mem::size_of::<Decl>(), 104);
+    assert_eq!(std::mem::size_of::<Stmt>(), 104);
+    assert_eq!(std::mem::size_of::<Expr>(), 72);
+}
