@@ -6,6 +6,7 @@
 //! emitted with only the steps and nodes it needs; invariant nodes they read are
 //! hoisted into the setup program, which runs once per run.
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 
 use super::program::{Block, Cmp, Instr, Lowered, Reg, RegKind};
@@ -39,6 +40,10 @@ struct Lowerer<'a> {
     time: Reg,
     n_derived: u32,
     blocks: Vec<Block>,
+    /// Per node, the walk of [`Lowerer::closure`] that last visited it: one table for
+    /// every walk (a fresh one each was quadratic: 6.9 G instructions of zeroing at
+    /// 10^4 chain cells, one walk per step).
+    visited: RefCell<(Vec<u32>, u32)>,
 }
 
 /// Lower a whole system. Panics only on a malformed `ode::System` (a compiler bug).
@@ -179,6 +184,7 @@ impl<'a> Lowerer<'a> {
             time: 0,
             n_derived: 0,
             blocks: Vec::new(),
+            visited: RefCell::new((vec![0; n], 0)),
         };
         l.time = l.new_reg(RegKind::Time);
         l.param_regs = (0..sys.params.len() as u32)
@@ -337,11 +343,17 @@ impl<'a> Lowerer<'a> {
     /// folded and already computed nodes, and in runtime programs invariant ones.
     /// Also returns the variables read.
     fn closure(&self, roots: &[NodeId], emitted: &[bool], runtime: bool) -> (Vec<usize>, Vec<u32>) {
-        let mut seen = vec![false; self.sys.nodes.len()];
+        let mut visited = self.visited.borrow_mut();
+        let (seen, walk) = &mut *visited;
+        *walk += 1;
+        let walk = *walk;
         let mut stack: Vec<usize> = roots.iter().map(|r| self.alias[r.index()]).collect();
         let (mut out, mut vars) = (Vec::new(), Vec::new());
         while let Some(n) = stack.pop() {
-            if std::mem::replace(&mut seen[n], true) || self.folded[n].is_some() || emitted[n] {
+            if std::mem::replace(&mut seen[n], walk) == walk
+                || self.folded[n].is_some()
+                || emitted[n]
+            {
                 continue;
             }
             let node = &self.sys.nodes[n];
