@@ -33,11 +33,9 @@ impl Name {
         if text.len() > Name::INLINE {
             return Name(Repr::Heap(Box::new(text.to_owned())));
         }
-        let mut bytes = [0; Name::INLINE];
-        bytes[..text.len()].copy_from_slice(text.as_bytes());
         Name(Repr::Inline {
             len: text.len() as u8,
-            bytes,
+            bytes: inline_bytes(text.as_bytes()),
         })
     }
 
@@ -69,6 +67,28 @@ impl Name {
             Repr::Heap(text) => text,
         }
     }
+}
+
+/// `src` (at most [`Name::INLINE`] bytes) then zeros. Copied as two overlapping
+/// fixed-size pieces: a copy of a length known only at run time is a call to
+/// `memcpy`, which costs more than the name's few bytes (a million names at 10^5
+/// cells).
+fn inline_bytes(src: &[u8]) -> [u8; Name::INLINE] {
+    let mut bytes = [0; Name::INLINE];
+    let len = src.len();
+    if len >= 8 {
+        bytes[..8].copy_from_slice(&src[..8]);
+        bytes[len - 8..len].copy_from_slice(&src[len - 8..]);
+    } else if len >= 4 {
+        bytes[..4].copy_from_slice(&src[..4]);
+        bytes[len - 4..len].copy_from_slice(&src[len - 4..]);
+    } else if len > 0 {
+        // First, middle and last byte: all of a name of one to three bytes.
+        bytes[0] = src[0];
+        bytes[len / 2] = src[len / 2];
+        bytes[len - 1] = src[len - 1];
+    }
+    bytes
 }
 
 impl Deref for Name {
@@ -237,6 +257,13 @@ mod tests {
         for text in [
             "",
             "v",
+            "ab",
+            "abc",
+            "abcd",
+            "abcde",
+            "abcdefg",
+            "abcdefgh",
+            "abcdefghi",
             "m99999",
             "abcdefghijklmn",
             "abcdefghijklmno",
@@ -244,6 +271,9 @@ mod tests {
         ] {
             let name = Name::new(text);
             assert_eq!(name.as_str(), text);
+            if let Repr::Inline { bytes, .. } = &name.0 {
+                assert!(bytes[text.len()..].iter().all(|&b| b == 0), "{text}");
+            }
             assert_eq!(name, text);
             assert_eq!(format!("{name}|{name:?}"), format!("{text}|{text:?}"));
             let mut pushed = String::from("a.");
