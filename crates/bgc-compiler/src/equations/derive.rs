@@ -59,7 +59,14 @@ pub fn derive(
     d
 }
 
-fn derive_binary(dag: &mut Dag, op: BinOp, a: NodeId, b: NodeId, da: NodeId, db: NodeId) -> NodeId {
+pub(super) fn derive_binary(
+    dag: &mut Dag,
+    op: BinOp,
+    a: NodeId,
+    b: NodeId,
+    da: NodeId,
+    db: NodeId,
+) -> NodeId {
     match op {
         BinOp::Add => dag.add(da, db),
         BinOp::Sub => dag.sub(da, db),
@@ -109,7 +116,7 @@ fn derive_binary(dag: &mut Dag, op: BinOp, a: NodeId, b: NodeId, da: NodeId, db:
 }
 
 /// f'(a) for a one-argument function; `value` is the node f(a) itself.
-fn derive_call1(dag: &mut Dag, f: Func, a: NodeId, value: NodeId) -> NodeId {
+pub(super) fn derive_call1(dag: &mut Dag, f: Func, a: NodeId, value: NodeId) -> NodeId {
     let one = dag.one();
     match f {
         Func::Sin => dag.call1(Func::Cos, a),
@@ -161,7 +168,7 @@ fn derive_call1(dag: &mut Dag, f: Func, a: NodeId, value: NodeId) -> NodeId {
     }
 }
 
-fn derive_call2(
+pub(super) fn derive_call2(
     dag: &mut Dag,
     f: Func,
     a: NodeId,

@@ -3,12 +3,10 @@
 //! (structurally), and each variable's partial derivative by a state is made once, so
 //! chain-like models cost time linear in their size.
 
-use std::cell::RefCell;
-
 use super::dag::{Dag, children, push_children};
-use super::derive::derive;
+use super::derive::{derive_binary, derive_call1, derive_call2};
 use super::memo::{DenseMemo, Memo};
-use crate::ode::{BinOp, JacEntry, Node, NodeId};
+use crate::ode::{BinOp, JacEntry, Node, NodeId, UnOp};
 
 /// `defs[k]` is the value of algebraic variable k (`None` for Newton variables, whose
 /// presence means no symbolic Jacobian: the runtime then differences numerically).
@@ -33,17 +31,18 @@ pub fn jacobian(
         defs: &defs,
         partials: vec![None; reads.states.len()],
         reads,
+        memo: DenseMemo::with_capacity(dag.nodes.len()),
+        masks,
         zero,
     };
-    let memo = RefCell::new(DenseMemo::with_capacity(dag.nodes.len()));
     let mut entries = Vec::new();
     for (row, &derivative) in derivatives.iter().enumerate() {
         let pass = (defs.len() + row) as u32;
         let pass = (pass, &mut stamp[..], &mut stack);
         states_read(dag, derivative, pass, &chain.reads, &mut scratch);
         for &col in &scratch {
-            memo.borrow_mut().next_pass();
-            let value = chain.partial(dag, derivative, col, (&memo, &masks));
+            chain.memo.next_pass();
+            let value = chain.partial(dag, derivative, col, 1u64 << (col % 64));
             if !dag.is_const(value, 0.0) {
                 entries.push(JacEntry {
                     row: row as u32,
@@ -136,71 +135,91 @@ fn state_masks(dag: &Dag, reads: &Reads) -> Vec<u64> {
     masks
 }
 
+/// The chain-rule differentiation by one column at a time: `derive`'s rules, with the
+/// leaves, the state masks and the memo handled in place (no closure, no shared
+/// borrow), since the Jacobian differentiates tens of thousands of times.
 struct Chain<'a> {
     defs: &'a [NodeId],
     reads: Reads,
     /// d variable / d state, laid out as `reads.states`.
     partials: Vec<Option<NodeId>>,
+    /// [`state_masks`]: a node whose mask lacks the column's bit has derivative zero.
+    masks: Vec<u64>,
+    /// The derivative by the current column of each node met. It does not depend on
+    /// where the node is reached from, so a variable's definition differentiated for
+    /// the expression that reads it shares the expression's pass.
+    memo: DenseMemo,
     zero: NodeId,
-}
-
-/// The derivative by the current column of each node met. The derivative of a node by
-/// one state does not depend on where it is reached from, so the nested
-/// differentiation of a variable's definition shares the pass of the expression that
-/// reads it (a `RefCell`: the leaf rule recurses while `derive` holds the memo, and
-/// each borrow lasts one lookup).
-type Memos = RefCell<DenseMemo>;
-
-/// The memo and the nodes' state masks ([`state_masks`]).
-type Memos2<'a> = (&'a Memos, &'a [u64]);
-
-/// The shared memo seen through [`Memo`]; it also answers zero for the nodes whose
-/// mask shows they cannot read the column (`bit`), so `derive` does not enter them.
-struct Shared<'m> {
-    memo: &'m Memos,
-    masks: &'m [u64],
-    bit: u64,
-    zero: NodeId,
-}
-
-impl Memo for Shared<'_> {
-    fn get(&self, id: NodeId) -> Option<NodeId> {
-        match self.masks.get(id.index()) {
-            Some(&mask) if mask & self.bit == 0 => Some(self.zero),
-            _ => self.memo.borrow().get(id),
-        }
-    }
-    fn insert(&mut self, id: NodeId, value: NodeId) {
-        self.memo.borrow_mut().insert(id, value);
-    }
 }
 
 impl Chain<'_> {
-    fn partial(&mut self, dag: &mut Dag, root: NodeId, col: u32, memos: Memos2<'_>) -> NodeId {
-        let mut shared = Shared {
-            memo: memos.0,
-            masks: memos.1,
-            bit: 1u64 << (col % 64),
-            zero: self.zero,
+    /// d `root` / d state `col` (`bit` is the column's mask bit), the nodes and their
+    /// creation order exactly as `derive` with the equivalent leaf rule makes them.
+    fn partial(&mut self, dag: &mut Dag, root: NodeId, col: u32, bit: u64) -> NodeId {
+        if let Some(&mask) = self.masks.get(root.index())
+            && mask & bit == 0
+        {
+            return self.zero;
+        }
+        let node = dag.node(root);
+        // Leaves are not memoized: their rule is as cheap as a lookup (a variable's
+        // partial is kept in `partials`), and it gives the same node every time.
+        match node {
+            Node::Const(_) | Node::Mode(_) | Node::Time | Node::Param(_) => return self.zero,
+            Node::State(s) => return if s == col { dag.one() } else { self.zero },
+            Node::Var(k) => return self.variable(dag, k, col, bit),
+            _ => {}
+        }
+        if let Some(d) = self.memo.get(root) {
+            return d;
+        }
+        let d = match node {
+            Node::Unary(UnOp::Neg, a) => {
+                let da = self.partial(dag, a, col, bit);
+                dag.neg(da)
+            }
+            Node::Unary(UnOp::Not, _) => self.zero,
+            Node::Binary(op, a, b) => {
+                let da = self.partial(dag, a, col, bit);
+                let db = self.partial(dag, b, col, bit);
+                derive_binary(dag, op, a, b, da, db)
+            }
+            Node::Call1(f, a) => {
+                let da = self.partial(dag, a, col, bit);
+                if dag.is_const(da, 0.0) {
+                    self.zero
+                } else {
+                    let outer = derive_call1(dag, f, a, root);
+                    dag.mul(outer, da)
+                }
+            }
+            Node::Call2(f, a, b) => {
+                let da = self.partial(dag, a, col, bit);
+                let db = self.partial(dag, b, col, bit);
+                derive_call2(dag, f, a, b, root, da, db)
+            }
+            Node::If(c, a, b) => {
+                let da = self.partial(dag, a, col, bit);
+                let db = self.partial(dag, b, col, bit);
+                dag.if_(c, da, db)
+            }
+            Node::Const(_) | Node::Mode(_) | Node::Time | Node::Param(_) => self.zero,
+            Node::State(_) | Node::Var(_) => unreachable!("leaves are handled above"),
         };
-        let mut leaf = |dag: &mut Dag, node: Node| match node {
-            Node::State(s) if s == col => dag.one(),
-            Node::Var(k) => self.variable(dag, k, col, memos),
-            _ => dag.zero(),
-        };
-        derive(dag, root, &mut shared, &mut leaf)
+        self.memo.insert(root, d);
+        d
     }
 
-    fn variable(&mut self, dag: &mut Dag, k: u32, col: u32, memos: Memos2<'_>) -> NodeId {
+    fn variable(&mut self, dag: &mut Dag, k: u32, col: u32, bit: u64) -> NodeId {
         let range = self.reads.range(k);
         let Ok(at) = self.reads.states[range.clone()].binary_search(&col) else {
-            return dag.zero();
+            return self.zero;
         };
         let slot = range.start + at;
         if let Some(d) = self.partials[slot] {
             return d;
         }
-        let d = self.partial(dag, self.defs[k as usize], col, memos);
+        let d = self.partial(dag, self.defs[k as usize], col, bit);
         self.partials[slot] = Some(d);
         d
     }
