@@ -270,12 +270,17 @@ pub struct Expr {
     pub span: Span,
 }
 
+/// The kinds of expression node. Each parameter, argument and law holds one, so
+/// the rare large parts (a unit, a call's function name and arguments) are boxed and
+/// the node is 32 bytes, a path's size (an [`Expr`] 48). A call's arguments are a
+/// boxed slice, not a `Vec`: with a `Vec` the call takes 32 bytes beside the path's
+/// niche and the node grows to 40.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ExprKind {
     /// `16 [kN/m]`; `unit` is `None` for a plain number.
     Number {
         value: f64,
-        unit: Option<Unit>,
+        unit: Option<Box<Unit>>,
     },
     /// A name or dotted path: `t`, `pi`, `ms`, `body.f`, `front.spring.q`.
     Path(Segments),
@@ -290,8 +295,8 @@ pub enum ExprKind {
     },
     /// `sin(x)`, `noevent(a > b)`, `bump(t, h, l, v, t0)`.
     Call {
-        func: Ident,
-        args: Vec<Expr>,
+        func: Box<Ident>,
+        args: Box<[Expr]>,
     },
     If {
         cond: Box<Expr>,

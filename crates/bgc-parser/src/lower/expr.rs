@@ -154,7 +154,10 @@ fn lower_primary(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Result<Lowered, Diagnos
                 .next()
                 .expect("grammar: a quantity starts with a number");
             let value = lower_number(&number, ctx)?;
-            let unit = parts.next().map(|unit| lower_unit(unit, ctx)).transpose()?;
+            let unit = parts
+                .next()
+                .map(|unit| lower_unit(unit, ctx).map(Box::new))
+                .transpose()?;
             node(ExprKind::Number { value, unit }, span, 1)
         }
         Rule::path => {
@@ -171,7 +174,14 @@ fn lower_primary(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> Result<Lowered, Diagnos
                 depth = depth.max(arg.depth);
                 args.push(arg.expr);
             }
-            node(ExprKind::Call { func, args }, span, depth + 1)
+            node(
+                ExprKind::Call {
+                    func: Box::new(func),
+                    args: args.into_boxed_slice(),
+                },
+                span,
+                depth + 1,
+            )
         }
         Rule::paren => {
             // The parentheses widen the span but add no node.

@@ -71,16 +71,18 @@ impl Fill<'_> {
         let kind = match &expr.kind {
             ExprKind::Number { value, unit } => ExprKind::Number {
                 value: *value,
-                unit: unit.as_ref().map(|unit| Unit {
-                    factors: unit
-                        .factors
-                        .iter()
-                        .map(|f| UnitFactor {
-                            name: self.ident(&f.name),
-                            power: f.power,
-                        })
-                        .collect(),
-                    span: self.span(unit.span),
+                unit: unit.as_ref().map(|unit| {
+                    Box::new(Unit {
+                        factors: unit
+                            .factors
+                            .iter()
+                            .map(|f| UnitFactor {
+                                name: self.ident(&f.name),
+                                power: f.power,
+                            })
+                            .collect(),
+                        span: self.span(unit.span),
+                    })
                 }),
             },
             ExprKind::Path(segments) => ExprKind::Path(self.segments(segments)),
@@ -94,7 +96,7 @@ impl Fill<'_> {
                 rhs: self.boxed(rhs),
             },
             ExprKind::Call { func, args } => ExprKind::Call {
-                func: self.ident(func),
+                func: Box::new(self.ident(func)),
                 args: args.iter().map(|a| self.expr(a)).collect(),
             },
             ExprKind::If {

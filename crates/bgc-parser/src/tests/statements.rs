@@ -218,11 +218,14 @@ fn expression_spans() {
 
 /// A body of 10^5 chain cells holds 1.1 million statements, so each byte of `Stmt`
 /// is a megabyte: the rare, large parts are boxed to keep the enum at the size of a
-/// declaration's two names, its arguments, one pointer and a span.
+/// declaration's two names, its arguments, one pointer and a span. An expression
+/// (one in each of 3 * 10^5 arguments) boxes its rare unit and call name.
 #[test]
 fn a_statement_stays_small() {
     use crate::ast::{Decl, Expr, Stmt};
     assert_eq!(std::mem::size_of::<Decl>(), 104);
+    assert_eq!(std::mem::size_of::<crate::ast::ExprKind>(), 32);
+    assert_eq!(std::mem::size_of::<crate::ast::Arg>(), 96);
     assert_eq!(std::mem::size_of::<Stmt>(), 104);
-    assert_eq!(std::mem::size_of::<Expr>(), 72);
+    assert_eq!(std::mem::size_of::<Expr>(), 48);
 }
