@@ -70,6 +70,26 @@ pub(super) fn derive_binary(
     match op {
         BinOp::Add => dag.add(da, db),
         BinOp::Sub => dag.sub(da, db),
+        // One factor that does not vary (k·x, x·k): the general rule's 0·b (or a·0)
+        // folds to zero and adding zero gives the other term back, so those two calls
+        // are skipped. Only when the term is not a constant (0 + c folds anew) and the
+        // factor facing zero is not a constant either (0·∞ is NaN).
+        BinOp::Mul if dag.is_const(da, 0.0) && dag.constant(b).is_none() => {
+            let r = dag.mul(a, db);
+            if dag.constant(r).is_none() {
+                r
+            } else {
+                dag.add(da, r)
+            }
+        }
+        BinOp::Mul if dag.is_const(db, 0.0) && dag.constant(a).is_none() => {
+            let l = dag.mul(da, b);
+            if dag.constant(l).is_none() {
+                l
+            } else {
+                dag.add(l, db)
+            }
+        }
         BinOp::Mul => {
             let l = dag.mul(da, b);
             let r = dag.mul(a, db);

@@ -155,6 +155,7 @@ struct Chain<'a> {
 impl Chain<'_> {
     /// d `root` / d state `col` (`bit` is the column's mask bit), the nodes and their
     /// creation order exactly as `derive` with the equivalent leaf rule makes them.
+    #[inline(always)]
     fn partial(&mut self, dag: &mut Dag, root: NodeId, col: u32, bit: u64) -> NodeId {
         if let Some(&mask) = self.masks.get(root.index())
             && mask & bit == 0
@@ -165,11 +166,24 @@ impl Chain<'_> {
         // Leaves are not memoized: their rule is as cheap as a lookup (a variable's
         // partial is kept in `partials`), and it gives the same node every time.
         match node {
-            Node::Const(_) | Node::Mode(_) | Node::Time | Node::Param(_) => return self.zero,
-            Node::State(s) => return if s == col { dag.one() } else { self.zero },
-            Node::Var(k) => return self.variable(dag, k, col, bit),
-            _ => {}
+            Node::Const(_) | Node::Mode(_) | Node::Time | Node::Param(_) => self.zero,
+            Node::State(s) => {
+                if s == col {
+                    dag.one()
+                } else {
+                    self.zero
+                }
+            }
+            Node::Var(k) => self.variable(dag, k, col, bit),
+            _ => self.interior(dag, root, node, col, bit),
         }
+    }
+
+    /// [`Chain::partial`] of an operator node `node` (at `root`), memoized. The mask
+    /// test and the leaves above are inlined into each operand's visit, so only
+    /// operators cost a call.
+    #[inline(never)]
+    fn interior(&mut self, dag: &mut Dag, root: NodeId, node: Node, col: u32, bit: u64) -> NodeId {
         if let Some(d) = self.memo.get(root) {
             return d;
         }
@@ -204,7 +218,7 @@ impl Chain<'_> {
                 dag.if_(c, da, db)
             }
             Node::Const(_) | Node::Mode(_) | Node::Time | Node::Param(_) => self.zero,
-            Node::State(_) | Node::Var(_) => unreachable!("leaves are handled above"),
+            Node::State(_) | Node::Var(_) => unreachable!("leaves are handled by partial"),
         };
         self.memo.insert(root, d);
         d
