@@ -17,13 +17,20 @@ pub fn jacobian(
 ) -> Option<Vec<JacEntry>> {
     let defs: Vec<NodeId> = defs.iter().copied().collect::<Option<Vec<_>>>()?;
     let mut stamp = vec![u32::MAX; dag.nodes.len()];
-    let mut reads = Reads::default();
+    let mut reads = Reads::with_capacity(defs.len());
     let mut scratch = Vec::new();
     let mut stack = Vec::new();
     for (k, &def) in defs.iter().enumerate() {
         let pass = (k as u32, &mut stamp[..], &mut stack);
         states_read(dag, def, pass, &reads, &mut scratch);
         reads.push(&scratch);
+    }
+    // Each row's columns first, so the entries are allocated once, not by doubling.
+    let mut columns = Reads::with_capacity(derivatives.len());
+    for (row, &derivative) in derivatives.iter().enumerate() {
+        let pass = ((defs.len() + row) as u32, &mut stamp[..], &mut stack);
+        states_read(dag, derivative, pass, &reads, &mut scratch);
+        columns.push(&scratch);
     }
     let masks = state_masks(dag, &reads);
     let zero = dag.zero();
@@ -35,12 +42,9 @@ pub fn jacobian(
         masks,
         zero,
     };
-    let mut entries = Vec::new();
+    let mut entries = Vec::with_capacity(columns.states.len());
     for (row, &derivative) in derivatives.iter().enumerate() {
-        let pass = (defs.len() + row) as u32;
-        let pass = (pass, &mut stamp[..], &mut stack);
-        states_read(dag, derivative, pass, &chain.reads, &mut scratch);
-        for &col in &scratch {
+        for &col in columns.of(row as u32) {
             chain.memo.next_pass();
             let value = chain.partial(dag, derivative, col, 1u64 << (col % 64));
             if !dag.is_const(value, 0.0) {
@@ -52,7 +56,9 @@ pub fn jacobian(
             }
         }
     }
-    entries.sort_by_key(|e| (e.row, e.col));
+    // Rows in order and each row's columns sorted and distinct (`states_read`): the
+    // entries come out in (row, col) order without a sort.
+    debug_assert!(entries.is_sorted_by_key(|e| (e.row, e.col)));
     Some(entries)
 }
 
@@ -64,16 +70,17 @@ struct Reads {
     states: Vec<u32>,
 }
 
-impl Default for Reads {
-    fn default() -> Reads {
+impl Reads {
+    /// Room for `lists` lists (their states still grow as pushed).
+    fn with_capacity(lists: usize) -> Reads {
+        let mut start = Vec::with_capacity(lists + 1);
+        start.push(0);
         Reads {
-            start: vec![0],
+            start,
             states: Vec::new(),
         }
     }
-}
 
-impl Reads {
     fn push(&mut self, states: &[u32]) {
         self.states.extend_from_slice(states);
         self.start.push(self.states.len() as u32);
