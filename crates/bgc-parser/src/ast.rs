@@ -257,11 +257,23 @@ pub struct BondChain {
     pub span: Span,
 }
 
-/// `x`, `inst.port` or `tf.1`: segments as written (numbers kept as text).
+/// `x`, `inst.port` or `tf.1`: segments as written (numbers kept as text), at least
+/// one. Its span is worked out from theirs, not stored: the grammar allows nothing
+/// between a reference's segments but dots, and 16 bytes less per end is 17 MB at
+/// 10^5 cells (1.1 million ends).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PortRef {
     pub segments: Segments,
-    pub span: Span,
+}
+
+impl PortRef {
+    /// From the start of the first segment to the end of the last.
+    pub fn span(&self) -> Span {
+        let (Some(first), Some(last)) = (self.segments.first(), self.segments.last()) else {
+            unreachable!("a port reference has at least one segment")
+        };
+        first.span.to(last.span)
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]

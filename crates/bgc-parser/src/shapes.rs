@@ -233,7 +233,6 @@ fn walk_stmt(stmt: &mut Stmt, f: &mut impl FnMut(&mut Span, Option<&str>)) {
             }
             for end in &mut chain.ends {
                 end.segments.iter_mut().for_each(|s| ident(s, f));
-                f(&mut end.span, None);
             }
             f(&mut chain.span, None);
         }

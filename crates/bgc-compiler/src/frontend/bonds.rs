@@ -136,7 +136,7 @@ impl<'a> Flattener<'a> {
                         self.diags.push(
                             Diagnostic::error(
                                 codes::INVALID_BOND_END,
-                                end.span,
+                                end.span(),
                                 format!(
                                     "{} `{}` has no port `{}`",
                                     kind.as_str(),
@@ -155,7 +155,7 @@ impl<'a> Flattener<'a> {
             other => {
                 self.diags.push(Diagnostic::error(
                     codes::INVALID_BOND_END,
-                    end.span,
+                    end.span(),
                     format!(
                         "`{}` is {}; only elements, junctions and capsule ports can be bonded",
                         spelled(end),
@@ -204,7 +204,7 @@ impl<'a> Flattener<'a> {
                 spelled(end)
             ),
         };
-        let mut diag = Diagnostic::error(codes::INVALID_BOND_END, end.span, message);
+        let mut diag = Diagnostic::error(codes::INVALID_BOND_END, end.span(), message);
         if !port_names.is_empty() {
             let options: Vec<String> = port_names
                 .iter()

@@ -241,7 +241,7 @@ impl<'a> Flattener<'a> {
                     for pair in chain.ends.windows(2) {
                         self.links.push(Link {
                             bond: None,
-                            span: pair[0].span.to(pair[1].span),
+                            span: pair[0].span().to(pair[1].span()),
                         });
                     }
                     if let Some(name) = &chain.name {

@@ -156,9 +156,8 @@ fn lower_bonds(pair: Pair<'_, Rule>, ctx: &Ctx<'_>) -> BondChain {
         match part.as_rule() {
             Rule::ident => name = Some(ctx.ident(&part)),
             Rule::port_ref => {
-                let span = ctx.span(&part);
                 let segments = part.into_inner().map(|p| ctx.ident(&p)).collect();
-                ends.push(PortRef { segments, span });
+                ends.push(PortRef { segments });
             }
             rule => unreachable!("grammar yields {rule:?} in a bond chain"),
         }

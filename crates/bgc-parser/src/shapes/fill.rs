@@ -187,7 +187,6 @@ impl Fill<'_> {
                     .iter()
                     .map(|end| PortRef {
                         segments: self.segments(&end.segments),
-                        span: self.span(end.span),
                     })
                     .collect(),
                 span: self.span(chain.span),

@@ -198,7 +198,27 @@ fn spans_cover_their_text() {
     let crate::ast::Stmt::Bonds(chain) = &model.body[1] else {
         panic!("bonds")
     };
-    assert_eq!(&text[chain.ends[1].span.range()], "b");
+    assert_eq!(&text[chain.ends[1].span().range()], "b");
+}
+
+/// A port reference's span is worked out from its segments (`PortRef::span`); it is
+/// the text of the reference, dots included.
+#[test]
+fn dotted_port_references_span_their_text() {
+    let text = "model M {\n  front.spring -> tf.1 -> x;\n}";
+    let file = crate::parse(&super::source(text)).expect("valid");
+    let crate::ast::Item::Component(model) = &file.items[0] else {
+        panic!("a model")
+    };
+    let crate::ast::Stmt::Bonds(chain) = &model.body[0] else {
+        panic!("bonds")
+    };
+    let spelled: Vec<&str> = chain
+        .ends
+        .iter()
+        .map(|end| &text[end.span().range()])
+        .collect();
+    assert_eq!(spelled, ["front.spring", "tf.1", "x"]);
 }
 
 #[test]
@@ -228,4 +248,5 @@ fn a_statement_stays_small() {
     assert_eq!(std::mem::size_of::<crate::ast::Arg>(), 96);
     assert_eq!(std::mem::size_of::<Stmt>(), 104);
     assert_eq!(std::mem::size_of::<Expr>(), 48);
+    assert_eq!(std::mem::size_of::<crate::ast::PortRef>(), 32);
 }
