@@ -30,37 +30,32 @@ pub(super) fn run<R: Regs + ?Sized>(
     // One flat match over every kind of op (rather than ranges and Newton first, then
     // `exec`) so that dispatch is a single jump table.
     for op in &plan.ops {
-        let (d, v) = match *op {
-            Op::Range(i) => {
-                range(&plan.ranges[i as usize], r.slice());
-                continue;
-            }
+        match *op {
+            Op::Range(i) => range(&plan.ranges[i as usize], r.slice()),
             Op::One(Instr::Newton { block }) => {
-                newton(&blocks[block as usize], r.slice(), work, failure);
-                continue;
+                newton(&blocks[block as usize], r.slice(), work, failure)
             }
-            Op::One(Instr::Copy { d, a }) => (d, r.get(a)),
-            Op::One(Instr::Neg { d, a }) => (d, -r.get(a)),
-            Op::One(Instr::Not { d, a }) => (d, truth(r.get(a) == 0.0)),
-            Op::One(Instr::Add { d, a, b }) => (d, r.get(a) + r.get(b)),
-            Op::One(Instr::Sub { d, a, b }) => (d, r.get(a) - r.get(b)),
-            Op::One(Instr::Mul { d, a, b }) => (d, r.get(a) * r.get(b)),
-            Op::One(Instr::Div { d, a, b }) => (d, r.get(a) / r.get(b)),
-            Op::One(Instr::Pow { d, a, b }) => (d, r.get(a).powf(r.get(b))),
-            Op::One(Instr::Square { d, a }) => (d, r.get(a) * r.get(a)),
-            Op::One(Instr::MulAdd { d, a, b, c }) => (d, r.get(a) * r.get(b) + r.get(c)),
-            Op::One(Instr::MulSub { d, a, b, c }) => (d, r.get(a) * r.get(b) - r.get(c)),
-            Op::One(Instr::NegMulAdd { d, a, b, c }) => (d, r.get(c) - r.get(a) * r.get(b)),
-            Op::One(Instr::Cmp { op, d, a, b }) => (d, truth(op.eval(r.get(a), r.get(b)))),
-            Op::One(Instr::And { d, a, b }) => (d, truth(r.get(a) != 0.0 && r.get(b) != 0.0)),
-            Op::One(Instr::Or { d, a, b }) => (d, truth(r.get(a) != 0.0 || r.get(b) != 0.0)),
-            Op::One(Instr::Call1 { f, d, a }) => (d, call1(f, r.get(a))),
-            Op::One(Instr::Call2 { f, d, a, b }) => (d, call2(f, r.get(a), r.get(b))),
+            Op::One(Instr::Copy { d, a }) => r.set(d, r.get(a)),
+            Op::One(Instr::Neg { d, a }) => r.set(d, -r.get(a)),
+            Op::One(Instr::Not { d, a }) => r.set(d, truth(r.get(a) == 0.0)),
+            Op::One(Instr::Add { d, a, b }) => r.set(d, r.get(a) + r.get(b)),
+            Op::One(Instr::Sub { d, a, b }) => r.set(d, r.get(a) - r.get(b)),
+            Op::One(Instr::Mul { d, a, b }) => r.set(d, r.get(a) * r.get(b)),
+            Op::One(Instr::Div { d, a, b }) => r.set(d, r.get(a) / r.get(b)),
+            Op::One(Instr::Pow { d, a, b }) => r.set(d, r.get(a).powf(r.get(b))),
+            Op::One(Instr::Square { d, a }) => r.set(d, r.get(a) * r.get(a)),
+            Op::One(Instr::MulAdd { d, a, b, c }) => r.set(d, r.get(a) * r.get(b) + r.get(c)),
+            Op::One(Instr::MulSub { d, a, b, c }) => r.set(d, r.get(a) * r.get(b) - r.get(c)),
+            Op::One(Instr::NegMulAdd { d, a, b, c }) => r.set(d, r.get(c) - r.get(a) * r.get(b)),
+            Op::One(Instr::Cmp { op, d, a, b }) => r.set(d, truth(op.eval(r.get(a), r.get(b)))),
+            Op::One(Instr::And { d, a, b }) => r.set(d, truth(r.get(a) != 0.0 && r.get(b) != 0.0)),
+            Op::One(Instr::Or { d, a, b }) => r.set(d, truth(r.get(a) != 0.0 || r.get(b) != 0.0)),
+            Op::One(Instr::Call1 { f, d, a }) => r.set(d, call1(f, r.get(a))),
+            Op::One(Instr::Call2 { f, d, a, b }) => r.set(d, call2(f, r.get(a), r.get(b))),
             Op::One(Instr::Select { d, c, a, b }) => {
-                (d, if r.get(c) != 0.0 { r.get(a) } else { r.get(b) })
+                r.set(d, if r.get(c) != 0.0 { r.get(a) } else { r.get(b) })
             }
-        };
-        r.set(d, v);
+        }
     }
 }
 

@@ -207,6 +207,9 @@ impl Program {
     }
 
     /// Run one of the runtime programs at (t, x) and copy its results to `out`.
+    /// Inlined into each caller, so `which` is known there and choosing the plan costs
+    /// nothing per call.
+    #[inline(always)]
     fn eval(&mut self, t: f64, x: &[f64], which: Which, out: &mut [f64]) {
         let plan = match which {
             Which::Rhs => &self.plans.rhs,
@@ -293,10 +296,15 @@ fn call<R: Regs + ?Sized>(r: &mut R, p: Parts<'_>, t: f64, x: &[f64], out: &mut 
 #[inline(always)]
 fn load_states<R: Regs + ?Sized>(r: &mut R, p: &Parts<'_>, x: &[f64]) {
     match p.state_base {
-        // A few states are cheaper stored one by one than through memcpy.
-        Some(base) if x.len() >= FEW => {
+        Some(base) => {
             let n = x.len().min(p.code.states.len());
-            r.slice()[base..base + n].copy_from_slice(&x[..n]);
+            let block = &mut r.slice()[base..base + n];
+            if n >= FEW {
+                block.copy_from_slice(&x[..n]);
+            } else {
+                // A few states are cheaper stored one by one than through memcpy.
+                block.iter_mut().zip(x).for_each(|(d, &v)| *d = v);
+            }
         }
         _ => {
             for (&reg, &v) in p.code.states.iter().zip(x) {
