@@ -193,6 +193,11 @@ fn cargo_available() -> bool {
 
 /// Write, build (release, shared target directory) and return the binary's path.
 fn build(dir: &Path, target: &Path, name: &str, sys: &ode::System) -> PathBuf {
+    build_with(dir, target, name, sys, "release")
+}
+
+/// Write and build with cargo's `profile` (`release` or `dev`); the binary's path.
+fn build_with(dir: &Path, target: &Path, name: &str, sys: &ode::System, profile: &str) -> PathBuf {
     let runtime = Path::new(env!("CARGO_MANIFEST_DIR")).join("../bgc-runtime");
     let opts = codegen::Options {
         runtime: RuntimeDep::Path(runtime),
@@ -206,16 +211,17 @@ fn build(dir: &Path, target: &Path, name: &str, sys: &ode::System) -> PathBuf {
         std::fs::write(&path, text).unwrap();
     }
     let status = Command::new("cargo")
-        .args(["build", "--release", "--quiet", "--manifest-path"])
+        .args(["build", "--quiet", "--profile", profile, "--manifest-path"])
         .arg(root.join("Cargo.toml"))
         .env("CARGO_TARGET_DIR", target)
         .status()
         .unwrap();
     assert!(
         status.success(),
-        "the generated crate {name} does not build"
+        "the generated crate {name} does not build ({profile})"
     );
-    target.join("release").join(name)
+    let folder = if profile == "dev" { "debug" } else { profile };
+    target.join(folder).join(name)
 }
 
 /// "N steps (M rejected), K RHS and J Jacobian evaluations, E events, …" as numbers.
@@ -259,7 +265,11 @@ fn compare(csv_i: &str, csv_c: &str, what: &str) {
 /// Jacobian (66 entries, also split). Cell i: v_i = p_i/m, F_i = k q_i + c (v_{i-1} −
 /// v_i); ṗ_i = F_i − F_{i+1} (the last: F_n + drive), q̇_i = v_{i-1} − v_i.
 fn driven_chain() -> ode::System {
-    const N: usize = 10;
+    driven_chain_of(10)
+}
+
+/// [`driven_chain`] with `n` cells.
+fn driven_chain_of(n: usize) -> ode::System {
     let mut b = Builder::new("DrivenChain");
     let m = b.param_c("m", 1.5);
     let k = b.param_c("k", 40.0);
@@ -268,7 +278,7 @@ fn driven_chain() -> ode::System {
     let w = b.param_c("w", 9.0);
     let t_on = b.param_c("t_on", 0.3);
     let zero = b.c(0.0);
-    let states: Vec<(NodeId, NodeId)> = (1..=N)
+    let states: Vec<(NodeId, NodeId)> = (1..=n)
         .map(|i| {
             let q0 = b.c(0.01 * i as f64);
             (
@@ -295,8 +305,8 @@ fn driven_chain() -> ode::System {
         rels.push(rel);
         v_prev = v;
     }
-    for i in 0..N {
-        let dp = if i + 1 < N {
+    for i in 0..n {
+        let dp = if i + 1 < n {
             b.sub(forces[i], forces[i + 1])
         } else {
             b.add(forces[i], drive)
@@ -315,16 +325,16 @@ fn driven_chain() -> ode::System {
     let ncm2 = b.neg(cm2);
     let p = |i: usize| 2 * i as u32;
     let q = |i: usize| 2 * i as u32 + 1;
-    for i in 0..N {
+    for i in 0..n {
         let (pi, qi) = (p(i), q(i));
         // ṗ_i = F_i − F_{i+1}: F_i reads p_{i-1}, p_i, q_i; F_{i+1} reads p_i, p_{i+1}, q_{i+1}.
         if i > 0 {
             b.jacobian_entry(pi, p(i - 1), cm);
         }
-        let own = if i + 1 < N { ncm2 } else { ncm };
+        let own = if i + 1 < n { ncm2 } else { ncm };
         b.jacobian_entry(pi, pi, own);
         b.jacobian_entry(pi, qi, k);
-        if i + 1 < N {
+        if i + 1 < n {
             b.jacobian_entry(pi, p(i + 1), cm);
             b.jacobian_entry(pi, q(i + 1), nk);
         }
@@ -333,7 +343,7 @@ fn driven_chain() -> ode::System {
         }
         b.jacobian_entry(qi, pi, nim);
     }
-    b.output("x_end", states[N - 1].1);
+    b.output("x_end", states[n - 1].1);
     b.output("v_end", v_prev);
     b.finish()
 }
@@ -429,5 +439,33 @@ fn rejects_bad_params_like_bgc_sim(binary: &Path) {
     assert!(
         stderr.contains(expected) && stderr.contains("m, k, zeta, q0"),
         "{stderr}"
+    );
+}
+
+/// A 1000-cell chain's crate (about 7,000 `let`s in one function) builds with cargo's
+/// `dev` profile — with debug information there, LLVM's DWARF writer recursed once per
+/// nested `let` scope and rustc died of a stack overflow — and its debug binary gives
+/// the interpreter's results over a short run.
+#[test]
+fn a_large_generated_crate_builds_in_debug_mode() {
+    if !cargo_available() {
+        println!("skipped: `cargo` is not on the PATH, so generated crates cannot be built");
+        return;
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("codegen_debug_build");
+    let target = dir.join("target");
+    let sys = driven_chain_of(1000);
+    let binary = build_with(&dir, &target, "chain_1000", &sys, "dev");
+    let run = Run::new("dopri5", 0.01, Some(0.005));
+    let out = dir.join("chain_1000.csv");
+    let result = Command::new(&binary).args(run.args(&out)).output().unwrap();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(result.status.success(), "chain_1000 (debug): {stderr}");
+    let (csv_i, trace) = interpreted(&sys, &run);
+    assert!(trace.status.is_ok(), "{:?}", trace.status);
+    compare(
+        &csv_i,
+        &std::fs::read_to_string(&out).unwrap(),
+        "chain_1000 (debug)",
     );
 }

@@ -36,6 +36,16 @@ bgc-runtime = {runtime}
 
 # A workspace of its own, so it builds wherever it is written.
 [workspace]
+
+# No debug information for the model's code: every equation is a `let`, each `let`
+# opens a lexical scope inside the previous one, and LLVM's DWARF writer recurses once
+# per scope, so rustc overflowed its stack on a 1000-cell chain's debug build (even
+# with line tables only). The runtime keeps its debug information.
+[profile.dev.package.{name}]
+debug = false
+
+[profile.release.package.{name}]
+debug = false
 ",
         version = env!("CARGO_PKG_VERSION"),
         name = toml_string(&name),
