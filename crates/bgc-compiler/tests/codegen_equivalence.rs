@@ -224,6 +224,25 @@ fn build_with(dir: &Path, target: &Path, name: &str, sys: &ode::System, profile:
     target.join(folder).join(name)
 }
 
+/// Runs the generated `binary` as `run` says (CSV into `out`) and checks it against
+/// the interpreter: the same CSV (`compare`) and the same solver statistics.
+fn run_and_compare(binary: &Path, sys: &ode::System, run: &Run, out: &Path, what: &str) {
+    let result = Command::new(binary).args(run.args(out)).output().unwrap();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(result.status.success(), "{what}: {stderr}");
+    let (csv_i, trace) = interpreted(sys, run);
+    assert!(trace.status.is_ok(), "{what}: {:?}", trace.status);
+    let csv_c = std::fs::read_to_string(out).unwrap();
+    compare(&csv_i, &csv_c, what);
+    let s = &trace.stats;
+    let expected = [s.steps, s.rejected, s.rhs_evals, s.jacobian_evals, s.events];
+    assert_eq!(
+        counts(stderr.lines().next().unwrap()),
+        expected,
+        "{what}: {stderr}"
+    );
+}
+
 /// "N steps (M rejected), K RHS and J Jacobian evaluations, E events, …" as numbers.
 fn counts(summary: &str) -> Vec<u64> {
     summary
@@ -407,20 +426,7 @@ fn generated_crates_match_the_interpreter() {
         for (i, run) in runs.iter().enumerate() {
             let what = format!("{name} run {i} ({})", run.solver);
             let out = dir.join(format!("{name}-{i}.csv"));
-            let result = Command::new(&binary).args(run.args(&out)).output().unwrap();
-            let stderr = String::from_utf8_lossy(&result.stderr);
-            assert!(result.status.success(), "{what}: {stderr}");
-            let (csv_i, trace) = interpreted(sys, run);
-            assert!(trace.status.is_ok(), "{what}: {:?}", trace.status);
-            let csv_c = std::fs::read_to_string(&out).unwrap();
-            compare(&csv_i, &csv_c, &what);
-            let s = &trace.stats;
-            let expected = [s.steps, s.rejected, s.rhs_evals, s.jacobian_evals, s.events];
-            assert_eq!(
-                counts(stderr.lines().next().unwrap()),
-                expected,
-                "{what}: {stderr}"
-            );
+            run_and_compare(&binary, sys, run, &out, &what);
         }
         if *name == "oscillator" {
             rejects_bad_params_like_bgc_sim(&binary);
@@ -458,14 +464,5 @@ fn a_large_generated_crate_builds_in_debug_mode() {
     let binary = build_with(&dir, &target, "chain_1000", &sys, "dev");
     let run = Run::new("dopri5", 0.01, Some(0.005));
     let out = dir.join("chain_1000.csv");
-    let result = Command::new(&binary).args(run.args(&out)).output().unwrap();
-    let stderr = String::from_utf8_lossy(&result.stderr);
-    assert!(result.status.success(), "chain_1000 (debug): {stderr}");
-    let (csv_i, trace) = interpreted(&sys, &run);
-    assert!(trace.status.is_ok(), "{:?}", trace.status);
-    compare(
-        &csv_i,
-        &std::fs::read_to_string(&out).unwrap(),
-        "chain_1000 (debug)",
-    );
+    run_and_compare(&binary, &sys, &run, &out, "chain_1000 (debug)");
 }
