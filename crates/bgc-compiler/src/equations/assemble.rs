@@ -32,30 +32,32 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block], deps: &Deps) -> ode::System
             value: lower_constant(
                 &mut out,
                 &p.value,
-                &format!("param `{}`", p.name),
+                &|| format!("param `{}`", p.name),
                 p.span,
                 &mut diags,
             ),
             overridable: p.overridable,
         })
         .collect();
-    let states = ctx
+    // The drafts' names move into the result (the default outputs copy them from
+    // there): 2·10^4 string copies fewer at 10^4 cells.
+    let states: Vec<ode::State> = ctx
         .states
-        .iter()
+        .iter_mut()
         .map(|s| {
             let element = &graph.elements[s.element.index()];
             let init = match &element.initial {
                 Some(expr) => lower_constant(
                     &mut out,
                     expr,
-                    &format!("the initial value of `{}`", element.name),
+                    &|| format!("the initial value of `{}`", element.name),
                     element.span,
                     &mut diags,
                 ),
                 None => out.zero(),
             };
             ode::State {
-                name: s.name.clone(),
+                name: std::mem::take(&mut s.name),
                 element: element.name.clone(),
                 kind: s.kind,
                 init,
@@ -150,7 +152,7 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block], deps: &Deps) -> ode::System
         })
         .collect();
     let outputs = if graph.outputs.is_empty() {
-        ctx.states
+        states
             .iter()
             .enumerate()
             .map(|(i, s)| ode::Output {
@@ -215,6 +217,7 @@ fn translate(
 
 /// An upper bound on the algebraic variables (and steps) `assemble` makes: assigned
 /// unknowns read twice or more, or named, and every Newton block's tears.
+#[inline(never)]
 fn most_vars(ctx: &Ctx<'_>, blocks: &[Block], uses: &[u32]) -> usize {
     blocks
         .iter()
@@ -229,6 +232,7 @@ fn most_vars(ctx: &Ctx<'_>, blocks: &[Block], uses: &[u32]) -> usize {
 
 /// Two unnamed bonds between the same junctions share a name: the second becomes
 /// `name#2`, the third `name#3`, in variable order.
+#[inline(never)]
 fn number_repeated_names(vars: &mut [ode::VarInfo]) {
     let mut taken: FastMap<&str, u32> =
         FastMap::with_capacity_and_hasher(vars.len(), Default::default());
@@ -247,6 +251,7 @@ fn number_repeated_names(vars: &mut [ode::VarInfo]) {
 
 /// How many distinct expressions read each unknown: definitions of others, state
 /// derivatives, outputs, relations and Newton blocks.
+#[inline(never)]
 fn count_uses(ctx: &Ctx<'_>, blocks: &[Block], deps: &Deps) -> Vec<u32> {
     let mut uses = vec![0u32; ctx.unknowns.len()];
     // Made on first use: with the dependency rows, most models never walk.
@@ -298,6 +303,7 @@ fn count_uses(ctx: &Ctx<'_>, blocks: &[Block], deps: &Deps) -> Vec<u32> {
 
 /// A note per storage element in differential causality, naming the storage
 /// elements whose states it follows.
+#[inline(never)]
 fn note_differential_causality(ctx: &mut Ctx<'_>) {
     let graph = ctx.graph;
     let mut notes = Vec::new();

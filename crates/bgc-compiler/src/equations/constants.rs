@@ -10,10 +10,11 @@ use crate::ode::{Node, NodeId};
 
 /// Lower a constant expression; a read of time, a state or a bond variable is
 /// reported (a parameter or initial value must be known before the run starts).
+/// `what` names the value in that message (made only when there is one).
 pub fn lower_constant(
     dag: &mut Dag,
     expr: &Expr,
-    what: &str,
+    what: &dyn Fn() -> String,
     span: Span,
     diags: &mut Vec<Diagnostic>,
 ) -> NodeId {
@@ -56,7 +57,7 @@ pub fn lower_constant(
                 Diagnostic::error(
                     codes::UNDEFINED_QUANTITY,
                     span,
-                    format!("{what} must be a constant expression"),
+                    format!("{} must be a constant expression", what()),
                 )
                 .with_hint("use only numbers, params and functions of them"),
             );

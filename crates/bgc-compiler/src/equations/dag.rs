@@ -148,22 +148,40 @@ impl Dag {
         NodeId(id)
     }
 
-    /// Store a node as given (no simplification), reusing an identical one.
+    /// Store a node as given (no simplification), reusing an identical one. Inlined:
+    /// a leaf is a table read, cheaper than the call (at 10^4 cells, ~50 instructions
+    /// a call of which the lookup is a handful); compound nodes go out of line.
+    #[inline]
     pub fn intern(&mut self, node: Node) -> NodeId {
-        let table = match node {
-            Node::Param(i) => slot(&mut self.params, i),
-            Node::State(i) => slot(&mut self.states, i),
-            Node::Var(i) => slot(&mut self.vars, i),
-            Node::Mode(i) => slot(&mut self.modes, i),
+        let (table, i) = match node {
+            Node::Param(i) => (&self.params, i),
+            Node::State(i) => (&self.states, i),
+            Node::Var(i) => (&self.vars, i),
+            Node::Mode(i) => (&self.modes, i),
             _ => return self.intern_hashed(node),
         };
-        if *table != NONE {
-            return NodeId(*table);
+        match table.get(i as usize) {
+            Some(&id) if id != NONE => NodeId(id),
+            _ => self.intern_new_leaf(node),
         }
-        *table = self.nodes.len() as u32;
-        self.push(node)
     }
 
+    /// A leaf met for the first time (once per leaf): record and push it.
+    #[inline(never)]
+    fn intern_new_leaf(&mut self, node: Node) -> NodeId {
+        let id = self.push(node);
+        let (table, i) = match node {
+            Node::Param(i) => (&mut self.params, i),
+            Node::State(i) => (&mut self.states, i),
+            Node::Var(i) => (&mut self.vars, i),
+            Node::Mode(i) => (&mut self.modes, i),
+            _ => unreachable!("only leaves have dense tables"),
+        };
+        *slot(table, i) = id.0;
+        id
+    }
+
+    #[inline(never)]
     fn intern_hashed(&mut self, node: Node) -> NodeId {
         let cached = match node {
             Node::Time => Some(&mut self.time),
@@ -270,20 +288,33 @@ impl Dag {
     }
 
     pub fn binary(&mut self, op: BinOp, a: NodeId, b: NodeId) -> NodeId {
-        if let (Some(x), Some(y)) = (self.constant(a), self.constant(b)) {
+        // Both operands read once here and handed on (this is the hottest
+        // constructor: every junction sum, rebuild and chain-rule step).
+        let operands = (self.node(a), self.node(b));
+        if let (Node::Const(x), Node::Const(y)) = operands {
             return self.num(fold(op, x, y));
         }
-        if let Some(simpler) = self.simplify(op, a, b) {
+        if let Some(simpler) = self.simplify(op, (a, b), operands) {
             return simpler;
         }
         self.intern(Node::Binary(op, a, b))
     }
 
-    /// The identities applied at construction. Multiplying by zero folds to zero
-    /// unless the other factor is a non-finite constant (where 0·∞ is NaN).
-    fn simplify(&mut self, op: BinOp, a: NodeId, b: NodeId) -> Option<NodeId> {
-        let ca = self.constant(a);
-        let cb = self.constant(b);
+    /// The identities applied at construction (`nodes` are the operands' nodes).
+    /// Multiplying by zero folds to zero unless the other factor is a non-finite
+    /// constant (where 0·∞ is NaN).
+    fn simplify(
+        &mut self,
+        op: BinOp,
+        (a, b): (NodeId, NodeId),
+        (node_a, node_b): (Node, Node),
+    ) -> Option<NodeId> {
+        let constant = |node: Node| match node {
+            Node::Const(c) => Some(c),
+            _ => None,
+        };
+        let ca = constant(node_a);
+        let cb = constant(node_b);
         match op {
             BinOp::Add => {
                 if ca == Some(0.0) {
@@ -293,10 +324,10 @@ impl Dag {
                     return Some(a);
                 }
                 // x + (-y) = x - y; (-x) + y = y - x
-                if let Node::Unary(UnOp::Neg, y) = self.node(b) {
+                if let Node::Unary(UnOp::Neg, y) = node_b {
                     return Some(self.sub(a, y));
                 }
-                if let Node::Unary(UnOp::Neg, x) = self.node(a) {
+                if let Node::Unary(UnOp::Neg, x) = node_a {
                     return Some(self.sub(b, x));
                 }
                 None
@@ -312,7 +343,7 @@ impl Dag {
                     return Some(self.neg(b));
                 }
                 // x - (-y) = x + y
-                if let Node::Unary(UnOp::Neg, y) = self.node(b) {
+                if let Node::Unary(UnOp::Neg, y) = node_b {
                     return Some(self.add(a, y));
                 }
                 None
@@ -334,7 +365,7 @@ impl Dag {
                     return Some(self.neg(a));
                 }
                 // (-x)·(-y) = x·y; (-x)·y = -(x·y)
-                match (self.node(a), self.node(b)) {
+                match (node_a, node_b) {
                     (Node::Unary(UnOp::Neg, x), Node::Unary(UnOp::Neg, y)) => Some(self.mul(x, y)),
                     (Node::Unary(UnOp::Neg, x), _) => {
                         let m = self.mul(x, b);
@@ -364,7 +395,7 @@ impl Dag {
                 if ca == Some(0.0) && cb.is_none_or(|y| y != 0.0) {
                     return Some(self.zero());
                 }
-                if let Node::Unary(UnOp::Neg, x) = self.node(a) {
+                if let Node::Unary(UnOp::Neg, x) = node_a {
                     let d = self.div(x, b);
                     return Some(self.neg(d));
                 }
@@ -418,11 +449,20 @@ pub fn fold(op: BinOp, x: f64, y: f64) -> f64 {
 /// Push the children of a node onto `stack`, in order: what `stack.extend(children(
 /// node))` does, without the chained iterator (the walks over whole DAGs do this for
 /// every node).
+#[inline]
 pub fn push_children(node: Node, stack: &mut Vec<NodeId>) {
+    // Plain pushes: `extend_from_slice` of two ids was a `memcpy` call.
     match node {
         Node::Unary(_, a) | Node::Call1(_, a) => stack.push(a),
-        Node::Binary(_, a, b) | Node::Call2(_, a, b) => stack.extend_from_slice(&[a, b]),
-        Node::If(c, a, b) => stack.extend_from_slice(&[c, a, b]),
+        Node::Binary(_, a, b) | Node::Call2(_, a, b) => {
+            stack.push(a);
+            stack.push(b);
+        }
+        Node::If(c, a, b) => {
+            stack.push(c);
+            stack.push(a);
+            stack.push(b);
+        }
         _ => {}
     }
 }

@@ -11,6 +11,7 @@ use crate::graph::{BondId, Element, ElementId, ElementKind, Expr, Law, Var};
 use crate::ode::NodeId;
 
 /// Define every bond variable and signal of the graph.
+#[inline(never)]
 pub fn define_all(ctx: &mut Ctx<'_>) {
     let graph = ctx.graph;
     for i in 0..graph.elements.len() {

@@ -104,6 +104,7 @@ impl InternTable {
 
     /// The id of the node in `nodes` equal to `node`, or `None` after recording that
     /// `node` gets id `next` (the caller then pushes it).
+    #[inline]
     pub fn find_or_insert(&mut self, nodes: &[Node], node: Node, next: u32) -> Option<NodeId> {
         // Grow at three quarters full: linear probes stay short (and within a few
         // cache lines) up to there.
@@ -133,6 +134,8 @@ impl InternTable {
     }
 
     /// Double the slots and re-place every entry (hashes recomputed from the nodes).
+    #[cold]
+    #[inline(never)]
     fn grow(&mut self, nodes: &[Node]) {
         let old = std::mem::take(&mut self.slots);
         let len = old.len() * 2;

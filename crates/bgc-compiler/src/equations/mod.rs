@@ -74,6 +74,7 @@ pub fn generate(
 
 /// The unknowns in causal order, loops resolved, and the dependency rows of the
 /// assignments outside loops (see [`Deps`]).
+#[inline(never)]
 fn order(ctx: &mut Ctx<'_>) -> (Vec<Block>, Deps) {
     let deps = sort::dependencies(ctx);
     let undefined: Vec<usize> = (0..ctx.unknowns.len())

@@ -63,6 +63,13 @@ pub fn dependencies(ctx: &Ctx<'_>) -> Rows {
     let mut rows = Rows::with_capacity(n, 2 * n);
     for (u, unknown) in ctx.unknowns.iter().enumerate() {
         if let Some(Def::Explicit(root) | Def::Implicit(root)) = unknown.def {
+            // A definition that is another unknown (a junction's common effort or
+            // flow, about a third of them) needs no walk.
+            if let Node::Var(v) = ctx.dag.node(root) {
+                rows.items.push(v);
+                rows.end_row();
+                continue;
+            }
             read_vars(
                 &ctx.dag,
                 root,
@@ -104,61 +111,76 @@ pub fn read_vars(
 /// Strongly connected components of the graph `0..n` → `successors`, each emitted
 /// after every component it reaches (so: dependencies first). Members of a
 /// component come in discovery order.
+///
+/// One `(index, low)` pair per node, and "on the stack" read from it: a node whose
+/// component is emitted gets index `DONE`, so a visited node is on the stack exactly
+/// when its index is not `DONE` (no separate flag array to keep up). Each frame keeps
+/// its successors' position in the flat item array, not the row to look up again.
 pub fn components(successors: &Rows) -> Rows {
     const UNSEEN: u32 = u32::MAX;
+    const DONE: u32 = u32::MAX - 1;
     let n = successors.len();
-    let mut index = vec![UNSEEN; n];
-    let mut low = vec![0u32; n];
-    let mut on_stack = vec![false; n];
+    assert!(n < DONE as usize, "more than 2^32 - 2 unknowns");
+    // Per node: (discovery index, lowest index reachable on the stack).
+    let mut marks = vec![(UNSEEN, 0u32); n];
     let mut stack: Vec<u32> = Vec::new();
     let mut result = Rows::with_capacity(n, n);
     let mut next = 0u32;
-    // Each frame: a node and how many of its successors are done.
-    let mut frames: Vec<(u32, u32)> = Vec::new();
-    for start in 0..n {
-        if index[start] != UNSEEN {
+    let start_of = &successors.start;
+    let items = &successors.items;
+    // Each frame: a node, the position of its next successor in `items`, and the end
+    // of its row.
+    let mut frames: Vec<(u32, u32, u32)> = Vec::new();
+    for root in 0..n {
+        if marks[root].0 != UNSEEN {
             continue;
         }
-        index[start] = next;
-        low[start] = next;
+        marks[root] = (next, next);
         next += 1;
-        stack.push(start as u32);
-        on_stack[start] = true;
-        frames.push((start as u32, 0));
+        stack.push(root as u32);
+        frames.push((root as u32, start_of[root], start_of[root + 1]));
         while let Some(frame) = frames.last_mut() {
             let v = frame.0 as usize;
-            let out = successors.row(v);
-            if (frame.1 as usize) < out.len() {
-                let w = out[frame.1 as usize] as usize;
+            if frame.1 < frame.2 {
+                let w = items[frame.1 as usize] as usize;
                 frame.1 += 1;
-                if index[w] == UNSEEN {
-                    index[w] = next;
-                    low[w] = next;
+                let (index_w, _) = marks[w];
+                if index_w == UNSEEN {
+                    marks[w] = (next, next);
                     next += 1;
                     stack.push(w as u32);
-                    on_stack[w] = true;
-                    frames.push((w as u32, 0));
-                } else if on_stack[w] {
-                    low[v] = low[v].min(index[w]);
+                    frames.push((w as u32, start_of[w], start_of[w + 1]));
+                } else if index_w != DONE {
+                    let low = &mut marks[v].1;
+                    *low = (*low).min(index_w);
                 }
                 continue;
             }
             frames.pop();
+            let (index_v, low_v) = marks[v];
             if let Some(parent) = frames.last() {
-                let p = parent.0 as usize;
-                low[p] = low[p].min(low[v]);
+                let low = &mut marks[parent.0 as usize].1;
+                *low = (*low).min(low_v);
             }
-            if low[v] == index[v] {
-                let first = result.items.len();
-                loop {
-                    let w = stack.pop().expect("Tarjan stack underflow");
-                    on_stack[w as usize] = false;
-                    result.items.push(w);
-                    if w as usize == v {
-                        break;
-                    }
+            if low_v == index_v {
+                // Most components are one unknown: `v` on top of the stack.
+                if stack.last() == Some(&(v as u32)) {
+                    stack.pop();
+                    marks[v].0 = DONE;
+                    result.items.push(v as u32);
+                    result.end_row();
+                    continue;
                 }
-                result.items[first..].reverse();
+                // Members are the stack above `v`, `v` first (discovery order).
+                let at = stack
+                    .iter()
+                    .rposition(|&w| w as usize == v)
+                    .expect("Tarjan stack holds the root");
+                for &w in &stack[at..] {
+                    marks[w as usize].0 = DONE;
+                }
+                result.items.extend_from_slice(&stack[at..]);
+                stack.truncate(at);
                 result.end_row();
             }
         }
@@ -168,5 +190,6 @@ pub fn components(successors: &Rows) -> Rows {
 
 /// True when the single-member component `u` reads itself.
 pub fn is_self_loop(deps: &Rows, u: usize) -> bool {
-    deps.row(u).contains(&(u as u32))
+    // A plain loop: rows are short, and `contains` is a call here.
+    deps.row(u).iter().any(|&v| v as usize == u)
 }
