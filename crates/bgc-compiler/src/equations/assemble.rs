@@ -12,7 +12,7 @@ use super::dag::{Dag, FastMap, children};
 use super::events;
 use super::jacobian::jacobian;
 use super::loops::{Block, NewtonBlock};
-use super::memo::DenseMemo;
+use super::memo::OnePassMemo;
 use super::rebuild::rebuild;
 use super::sort::read_vars;
 use crate::graph::ElementKind;
@@ -68,7 +68,7 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block], deps: &Deps) -> ode::System
 
     let uses = count_uses(ctx, blocks, deps);
     let mut value_of: Vec<Option<NodeId>> = vec![None; ctx.unknowns.len()];
-    let mut memo = DenseMemo::with_capacity(ctx.dag.nodes.len());
+    let mut memo = OnePassMemo::with_capacity(ctx.dag.nodes.len());
     // Sized up front: at 10^5 cells these grow to 3·10^5 entries, and each doubling
     // copies megabytes that are no longer in cache.
     let most = most_vars(ctx, blocks, &uses);
@@ -203,7 +203,7 @@ fn translate(
     out: &mut Dag,
     root: NodeId,
     value_of: &[Option<NodeId>],
-    memo: &mut DenseMemo,
+    memo: &mut OnePassMemo,
 ) -> NodeId {
     let mut leaf = |_: &mut Dag, node: Node| match node {
         Node::Var(u) => Some(

@@ -287,10 +287,29 @@ impl Dag {
         }
     }
 
+    /// `a op b`, folded and simplified. Inlined for the usual case, operands that
+    /// are neither constants nor negations: no identity in [`Dag::simplify`] applies
+    /// to those (every rule tests a constant or a negation, but `x - x`), so the node
+    /// is interned straight away. This is the hottest constructor (junction sums,
+    /// every rebuild and chain-rule step).
+    #[inline]
     pub fn binary(&mut self, op: BinOp, a: NodeId, b: NodeId) -> NodeId {
-        // Both operands read once here and handed on (this is the hottest
-        // constructor: every junction sum, rebuild and chain-rule step).
         let operands = (self.node(a), self.node(b));
+        let plain = |node: Node| !matches!(node, Node::Const(_) | Node::Unary(UnOp::Neg, _));
+        if plain(operands.0) && plain(operands.1) && !(op == BinOp::Sub && a == b) {
+            return self.intern(Node::Binary(op, a, b));
+        }
+        self.binary_folded(op, (a, b), operands)
+    }
+
+    /// [`Dag::binary`] where a constant or a negation may fold or simplify.
+    #[inline(never)]
+    fn binary_folded(
+        &mut self,
+        op: BinOp,
+        (a, b): (NodeId, NodeId),
+        operands: (Node, Node),
+    ) -> NodeId {
         if let (Node::Const(x), Node::Const(y)) = operands {
             return self.num(fold(op, x, y));
         }

@@ -93,12 +93,18 @@ fn junction(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, zero: bool) {
     };
     let strong_sign = sign(strong);
     let given = ctx.var(common(strong));
-    let mut sum = ctx.dag.zero();
+    let zero = ctx.dag.zero();
+    let mut sum = zero;
     for &b in element.ports.iter().filter(|&&b| b != strong) {
         ctx.define(common(b), Def::Explicit(given), Origin::Element(id));
         let term = ctx.var(summed(b));
         sum = if -strong_sign * sign(b) > 0.0 {
-            ctx.dag.add(sum, term)
+            // 0 + x is x: the first positive term without a trip through `add`.
+            if sum == zero {
+                term
+            } else {
+                ctx.dag.add(sum, term)
+            }
         } else {
             ctx.dag.sub(sum, term)
         };

@@ -21,6 +21,41 @@ impl Memo for FastMap<NodeId, NodeId> {
 
 const NONE: u32 = u32::MAX;
 
+/// A dense memo for one pass over a DAG (`assemble`'s translation): just the values,
+/// 4 bytes a node where [`DenseMemo`] needs 8 (at 10^5 cells the first DAG has
+/// 2.2·10^6 nodes, and every page of the table is written once to initialise it).
+pub struct OnePassMemo {
+    values: Vec<u32>,
+}
+
+impl OnePassMemo {
+    /// A memo for the node ids `0..nodes` (it grows when asked about more).
+    pub fn with_capacity(nodes: usize) -> OnePassMemo {
+        OnePassMemo {
+            values: vec![NONE; nodes],
+        }
+    }
+}
+
+impl Memo for OnePassMemo {
+    #[inline]
+    fn get(&self, id: NodeId) -> Option<NodeId> {
+        match self.values.get(id.index()) {
+            Some(&value) if value != NONE => Some(NodeId(value)),
+            _ => None,
+        }
+    }
+    #[inline]
+    fn insert(&mut self, id: NodeId, value: NodeId) {
+        let i = id.index();
+        if self.values.len() <= i {
+            let len = (i + 1).max(2 * self.values.len());
+            self.values.resize(len, NONE);
+        }
+        self.values[i] = value.0;
+    }
+}
+
 /// A dense memo indexed by node id, for passes over (nearly) a whole DAG. Its pass
 /// number lets one table serve many independent passes without clearing it: an entry
 /// counts only when it was written in the current pass. Each entry keeps its pass
