@@ -222,7 +222,7 @@ fn every_bundled_model_renders_in_graphviz_with_its_strokes_where_the_rules_put_
                     _ => false,
                 };
                 if matches!(kind, ElementKind::I | ElementKind::C) && storage_integral {
-                    integral_storage.push(graph.elements[end.index()].name.clone());
+                    integral_storage.push(graph.elements[end.index()].name.to_string());
                 }
                 if let Some(expected) = expected_stroke(kind, storage_integral, element_is_to) {
                     assert_eq!(drawn, expected, "{what}: edge {index} at {kind:?}");

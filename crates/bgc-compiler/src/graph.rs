@@ -6,6 +6,10 @@
 
 use bgc_parser::Span;
 
+mod ports;
+
+pub use ports::Ports;
+
 macro_rules! id {
     ($($name:ident),*) => {$(
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -104,27 +108,29 @@ impl ElementKind {
     }
 }
 
-/// One element or junction of the flat graph.
+/// One element or junction of the flat graph. 104 bytes, where it was 184: a model of
+/// 10^5 cells holds 6 * 10^5 of them, and at that size the pages they fill cost as
+/// much time as the instructions that fill them. The rarely given parts are boxed.
 #[derive(Clone, Debug)]
 pub struct Element {
     /// Hierarchical name: `body`, `front.spring`.
-    pub name: String,
+    pub name: Box<str>,
     pub kind: ElementKind,
     /// Constitutive laws, normalized: a linear argument becomes a law
     /// (`I (m = ms)` is `f = p / ms`; `Se (e = 9.81)` is `e = 9.81`). Empty for
     /// junctions, TF/GY (see `modulus`) and detectors. An R may hold one law of
     /// each form (`e = φ(f)` and `f = ψ(e)`).
-    pub laws: Vec<Law>,
+    pub laws: Box<[Law]>,
     /// The modulus `n` of a TF/MTF or `r` of a GY/MGY.
-    pub modulus: Option<Expr>,
+    pub modulus: Option<Box<Expr>>,
     /// Initial value of the state (`p0` of I, `q0` of C), if given.
-    pub initial: Option<Expr>,
+    pub initial: Option<Box<Expr>>,
     /// The bonds at this element. For 2-ports, `ports[0]` is port 1 and `ports[1]`
     /// is port 2. For junctions, in declaration order of the bonds.
-    pub ports: Vec<BondId>,
+    pub ports: Ports,
     /// The capsule instance that declared it, if any.
     pub instance: Option<InstanceId>,
-    pub doc: Option<String>,
+    pub doc: Option<Box<str>>,
     pub span: Span,
 }
 
@@ -158,7 +164,7 @@ pub struct End {
 #[derive(Clone, Debug)]
 pub struct Bond {
     /// Given for named bonds (`b7: a -> b`), hierarchical (`front.b7`).
-    pub name: Option<String>,
+    pub name: Option<Box<str>>,
     pub from: End,
     pub to: End,
     pub span: Span,
@@ -414,5 +420,13 @@ impl Expr {
                 visit(b);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn an_element_is_104_bytes() {
+        assert_eq!(std::mem::size_of::<super::Element>(), 104);
     }
 }

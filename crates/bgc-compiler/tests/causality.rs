@@ -18,7 +18,7 @@ fn lower(name: &str, text: &str) -> (BondGraph, MemoryWorld) {
 }
 
 fn element(graph: &BondGraph, name: &str) -> ElementId {
-    let index = graph.elements.iter().position(|e| e.name == name);
+    let index = graph.elements.iter().position(|e| *e.name == *name);
     ElementId(index.unwrap_or_else(|| panic!("no element `{name}`")) as u32)
 }
 

@@ -141,7 +141,7 @@ fn deep_capsule_nesting_is_flattened_or_refused_cleanly() {
         .iter()
         .find(|e| e.kind == ElementKind::R)
         .expect("the resistor");
-    assert_eq!(inner.name, format!("top.{}r", "inner.".repeat(99)));
+    assert_eq!(*inner.name, format!("top.{}r", "inner.".repeat(99)));
 
     // 1,000 levels: a diagnostic, not a stack overflow.
     let mut world = MemoryWorld::new();

@@ -70,7 +70,7 @@ pub fn linearized(args: &FreqArgs) -> Result<(ode::System, Linear), CliError> {
 /// Add the hidden input to the law of the source named `input`. `Ok(Some(name))`
 /// when `input` is instead an overridable parameter to perturb directly.
 fn add_hook(graph: &mut BondGraph, input: &str) -> Result<Option<String>, CliError> {
-    let Some(index) = graph.elements.iter().position(|e| e.name == input) else {
+    let Some(index) = graph.elements.iter().position(|e| *e.name == *input) else {
         if graph
             .params
             .iter()
@@ -82,7 +82,7 @@ fn add_hook(graph: &mut BondGraph, input: &str) -> Result<Option<String>, CliErr
             .elements
             .iter()
             .filter(|e| source_var(e.kind).is_some())
-            .map(|e| e.name.as_str())
+            .map(|e| &*e.name)
             .collect();
         return Err(CliError::usage(format!(
             "`{input}` is neither a source element nor a parameter of the model (sources: {})",

@@ -49,7 +49,7 @@ impl Conflict {
         match self {
             Conflict::Overdetermined { bonds, .. } => bonds.clone(),
             Conflict::Underdetermined { junction } => {
-                graph.elements[junction.index()].ports.clone()
+                graph.elements[junction.index()].ports.to_vec()
             }
             Conflict::TwoPort { ports, .. } => ports.to_vec(),
             Conflict::DoublyFixed { bond, .. } => vec![*bond],

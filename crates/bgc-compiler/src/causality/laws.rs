@@ -36,7 +36,7 @@ impl ResistorLaws {
 pub(super) fn resistor_laws(element: &Element) -> ResistorLaws {
     let effort_form = element.laws.iter().any(|law| law.lhs == Var::E);
     let flow_form = element.laws.iter().any(|law| law.lhs == Var::F);
-    let linear = matches!(element.laws.as_slice(), [law] if is_linear(&law.rhs));
+    let linear = matches!(&*element.laws, [law] if is_linear(&law.rhs));
     ResistorLaws {
         effort_form,
         flow_form,

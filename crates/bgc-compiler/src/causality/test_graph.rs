@@ -38,12 +38,12 @@ impl TestGraph {
     pub fn add(&mut self, kind: ElementKind, name: &str) -> ElementId {
         let id = ElementId(self.graph.elements.len() as u32);
         self.graph.elements.push(Element {
-            name: name.to_owned(),
+            name: name.into(),
             kind,
-            laws: Vec::new(),
+            laws: Box::default(),
             modulus: None,
             initial: None,
-            ports: Vec::new(),
+            ports: Default::default(),
             instance: None,
             doc: None,
             span: Span::new(FileId(0), id.index(), id.index() + 1),
@@ -97,7 +97,7 @@ impl TestGraph {
 
     pub fn named_bond(&mut self, name: &str, from: ElementId, to: ElementId) -> BondId {
         let id = self.bond(from, to);
-        self.graph.bonds[id.index()].name = Some(name.to_owned());
+        self.graph.bonds[id.index()].name = Some(name.into());
         id
     }
 
@@ -116,7 +116,7 @@ impl TestGraph {
             Expr::Binary(BinOp::Mul, Box::new(own), Box::new(abs))
         };
         let span = self.graph.elements[element.index()].span;
-        self.graph.elements[element.index()].laws = vec![Law { lhs, rhs, span }];
+        self.graph.elements[element.index()].laws = Box::new([Law { lhs, rhs, span }]);
     }
 
     fn end(&mut self, element: ElementId, bond: BondId) -> End {
@@ -131,7 +131,7 @@ impl TestGraph {
     }
 
     pub fn id(&self, name: &str) -> ElementId {
-        let index = self.graph.elements.iter().position(|e| e.name == name);
+        let index = self.graph.elements.iter().position(|e| *e.name == *name);
         ElementId(index.unwrap_or_else(|| panic!("no element `{name}`")) as u32)
     }
 
@@ -162,7 +162,7 @@ impl TestGraph {
         let start = span.start as usize;
         if start >= BOND_BASE {
             let bond = &self.graph.bonds[start - BOND_BASE];
-            let name = |end: End| self.graph.elements[end.element.index()].name.clone();
+            let name = |end: End| self.graph.elements[end.element.index()].name.to_string();
             format!("bond {} -> {}", name(bond.from), name(bond.to))
         } else {
             format!("element {}", self.graph.elements[start].name)

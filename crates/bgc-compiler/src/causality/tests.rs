@@ -21,14 +21,14 @@ fn givers(t: &TestGraph, outcome: &Outcome) -> Vec<String> {
             } else {
                 bond.to.element
             };
-            g.elements[giver.index()].name.clone()
+            g.elements[giver.index()].name.to_string()
         })
         .collect()
 }
 
 fn names(t: &TestGraph, ids: &[crate::graph::ElementId]) -> Vec<String> {
     ids.iter()
-        .map(|id| t.graph.elements[id.index()].name.clone())
+        .map(|id| t.graph.elements[id.index()].name.to_string())
         .collect()
 }
 

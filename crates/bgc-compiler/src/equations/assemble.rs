@@ -58,7 +58,7 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block], deps: &Deps) -> ode::System
             };
             ode::State {
                 name: std::mem::take(&mut s.name),
-                element: element.name.clone(),
+                element: String::from(&*element.name),
                 kind: s.kind,
                 init,
             }

@@ -150,8 +150,8 @@ impl<'a> Flattener<'a> {
                     }
                 }
             }
-            Entry::Port(port) if segments.len() == 1 => Endpoint::Own(port),
-            Entry::Instance(child) => self.resolve_child_port(child, end),
+            Entry::Port(port) if segments.len() == 1 => Endpoint::Own(port as usize),
+            Entry::Instance(child) => self.resolve_child_port(child as usize, end),
             other => {
                 self.diags.push(Diagnostic::error(
                     codes::INVALID_BOND_END,
@@ -187,7 +187,7 @@ impl<'a> Flattener<'a> {
             1 if child_scope.ports.len() == 1 => return Endpoint::Child(child_scope.ports[0]),
             2 => {
                 if let Some(Entry::Port(port)) = child_scope.get(&segments[1].name) {
-                    return Endpoint::Child(port);
+                    return Endpoint::Child(port as usize);
                 }
             }
             _ => {}
@@ -401,7 +401,7 @@ impl<'a> Flattener<'a> {
         }
         let id = BondId(self.graph.bonds.len() as u32);
         self.graph.bonds.push(Bond {
-            name,
+            name: name.map(String::into_boxed_str),
             from,
             to,
             span,

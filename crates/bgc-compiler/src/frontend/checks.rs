@@ -5,7 +5,7 @@ use bgc_parser::Diagnostic;
 
 use super::codes;
 use super::flatten::Flattener;
-use crate::graph::{BondId, ElementKind};
+use crate::graph::{BondId, ElementKind, Ports};
 
 /// Which way the usual bond orientation points at a one-port kind.
 fn usual_into(kind: ElementKind) -> Option<bool> {
@@ -27,7 +27,7 @@ impl Flattener<'_> {
         for index in 0..self.graph.elements.len() {
             let at = &ends[starts[index] as usize..starts[index + 1] as usize];
             let on = |port: u8| at.iter().filter(move |(p, _)| *p == port).map(|(_, b)| *b);
-            let mut own: Vec<BondId> = on(0).collect();
+            let mut own: Ports = on(0).collect();
             let element = &self.graph.elements[index];
             let (kind, name, span) = (element.kind, &element.name, element.span);
             if !self.excused.is_empty()
@@ -39,7 +39,7 @@ impl Flattener<'_> {
                 self.graph.elements[index].ports = own;
                 continue;
             }
-            let ports: Vec<BondId> = match kind.ports() {
+            let ports: Ports = match kind.ports() {
                 None => {
                     if own.is_empty() {
                         self.diags.push(
@@ -74,7 +74,7 @@ impl Flattener<'_> {
                                 ),
                             )
                             .with_hint("bond it once, to a junction that joins the others");
-                            for bond in &own {
+                            for bond in own.iter() {
                                 diag = diag.with_secondary(
                                     self.graph.bonds[bond.index()].span,
                                     "bonded here",

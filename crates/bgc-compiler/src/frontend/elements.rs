@@ -298,9 +298,10 @@ impl<'a> Flattener<'a> {
             }
         }
         let element = &mut self.graph.elements[id.index()];
-        element.laws = laws;
-        element.modulus = modulus;
-        element.initial = initial;
+        // Exact capacity (see above), so the slice keeps the allocation as it is.
+        element.laws = laws.into_boxed_slice();
+        element.modulus = modulus.map(Box::new);
+        element.initial = initial.map(Box::new);
     }
 
     fn push_missing(&mut self, decl: &ast::Decl, kind: ElementKind, needed: &str) {

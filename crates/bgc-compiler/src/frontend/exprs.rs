@@ -306,7 +306,15 @@ impl<'a> Flattener<'a> {
     }
 
     /// A bare name of the current scope that denotes a value.
-    pub fn lower_local(&mut self, entry: Entry, name: &str, span: Span, ctx: &mut Ctx) -> Expr {
+    /// `name` is shown in messages only, so it is taken as anything printable: an
+    /// identifier's `Name` is not turned into a `str` (a UTF-8 check) for each read.
+    pub fn lower_local(
+        &mut self,
+        entry: Entry,
+        name: &(impl std::fmt::Display + ?Sized),
+        span: Span,
+        ctx: &mut Ctx,
+    ) -> Expr {
         match entry {
             Entry::Param(id) => Expr::Param(id),
             Entry::Input(id) | Entry::Output(id) => {

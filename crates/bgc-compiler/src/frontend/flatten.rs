@@ -10,11 +10,11 @@ use bgc_parser::{Diagnostic, Span};
 use super::codes;
 use super::imports::{ItemRef, Modules};
 use super::names::{did_you_mean, or_list};
-use super::scope::{Declared, Entry, Link, NameMap, PortSlot, Scope, ScopeId};
+use super::scope::{Declared, Entry, Link, NameMap, PortSlot, Scope, ScopeId, compact};
 use super::size::{CapsuleRef, INSTANCE_COST, MAX_ELEMENTS, Sizes};
 use crate::graph::{
-    BondGraph, Element, ElementKind, Expr, Instance, InstanceId, Param, ParamId, Signal, SignalId,
-    SignalKind,
+    BondGraph, Element, ElementKind, Expr, Instance, InstanceId, Param, ParamId, Ports, Signal,
+    SignalId, SignalKind,
 };
 
 /// Capsules nested deeper than this are refused with a diagnostic, which keeps the
@@ -245,7 +245,7 @@ impl<'a> Flattener<'a> {
                         });
                     }
                     if let Some(name) = &chain.name {
-                        self.declare(scope, name, Entry::Bond(first_link));
+                        self.declare(scope, name, Entry::Bond(compact(first_link)));
                     }
                     let first_end = early.len();
                     let names = &self.scopes[scope];
@@ -370,7 +370,7 @@ impl<'a> Flattener<'a> {
             });
             // A repeated port cannot be bonded by name: leaving it off the list keeps
             // "no inside bond" from repeating the clash.
-            if self.declare(scope, name, Entry::Port(id)) {
+            if self.declare(scope, name, Entry::Port(compact(id))) {
                 self.scopes[scope].ports.push(id);
             }
         }
@@ -510,14 +510,14 @@ impl<'a> Flattener<'a> {
         if let Some(kind) = builtin_kind(&decl.kind.name) {
             let id = crate::graph::ElementId(self.graph.elements.len() as u32);
             self.graph.elements.push(Element {
-                name: self.scopes[scope].path(&decl.name.name),
+                name: self.scopes[scope].element_name(&decl.name.name),
                 kind,
-                laws: Vec::new(),
+                laws: Box::default(),
                 modulus: None,
                 initial: None,
-                ports: Vec::new(),
+                ports: Ports::new(),
                 instance: self.scopes[scope].instance,
-                doc: decl.doc().cloned(),
+                doc: decl.doc().map(|doc| doc.as_str().into()),
                 span: decl.name.span,
             });
             self.element_decls.push((decl, scope));
@@ -530,9 +530,9 @@ impl<'a> Flattener<'a> {
         let entry = self.expand_instance(scope, decl);
         let reachable = self.declare(scope, &decl.name, entry);
         match entry {
-            Entry::Instance(child) if reachable => Some(child),
+            Entry::Instance(child) if reachable => Some(child as usize),
             Entry::Instance(child) => {
-                self.excuse_ports(child);
+                self.excuse_ports(child as usize);
                 None
             }
             _ => None,
@@ -668,7 +668,7 @@ impl<'a> Flattener<'a> {
             }),
         );
         self.active.pop();
-        Entry::Instance(child)
+        Entry::Instance(compact(child))
     }
 
     /// Would this instance take the model past [`MAX_ELEMENTS`]? The first one that

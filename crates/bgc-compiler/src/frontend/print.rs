@@ -135,7 +135,7 @@ impl Printer<'_> {
     fn end(&self, end: crate::graph::End) -> String {
         let name = &self.graph.elements[end.element.index()].name;
         if end.port == 0 {
-            name.clone()
+            name.to_string()
         } else {
             format!("{name}.{}", end.port)
         }

@@ -18,21 +18,30 @@ pub type LinkId = usize;
 /// Index into `Flattener::ports`.
 pub type PortId = usize;
 
-/// What a local name denotes.
+/// What a local name denotes. 8 bytes (indices as `u32`, read back with
+/// [`Entry::link`] and the like): every name of a model of 10^5 cells has one in its
+/// scope's table, and every bond end one more while its chain waits to be joined.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Entry {
     Param(ParamId),
     Input(SignalId),
     Output(SignalId),
     Element(ElementId),
-    /// A named bond (`b7: a -> b`).
-    Bond(LinkId),
-    /// A power port of this capsule.
-    Port(PortId),
-    Instance(ScopeId),
+    /// A named bond (`b7: a -> b`): a [`LinkId`].
+    Bond(u32),
+    /// A power port of this capsule: a [`PortId`].
+    Port(u32),
+    /// A capsule instance: a [`ScopeId`].
+    Instance(u32),
     /// A declaration that failed (unknown kind, recursive capsule): already reported,
     /// so every use of it stays silent.
     Broken,
+}
+
+/// An index of the flattener's tables as an [`Entry`] holds it. The tables stay far
+/// below 2^32 rows (`size::MAX_ELEMENTS`).
+pub fn compact(index: usize) -> u32 {
+    u32::try_from(index).expect("a flattener table of more than 2^32 rows")
 }
 
 impl Entry {
@@ -157,6 +166,18 @@ impl Scope<'_> {
         path
     }
 
+    /// `prefix` + `name` as an element's name: 16 bytes in the element where a
+    /// `String` took 24 (6 * 10^5 elements at 10^5 cells). Copied whole rather than
+    /// byte by byte as [`Scope::path`] does, and sized exactly, so that the box keeps
+    /// the allocation.
+    pub fn element_name(&self, name: &ast::Name) -> Box<str> {
+        let text = name.as_str();
+        let mut path = String::with_capacity(self.prefix.len() + text.len());
+        path.push_str(&self.prefix);
+        path.push_str(text);
+        path.into_boxed_str()
+    }
+
     /// Every local name, for "did you mean" hints.
     pub fn name_list(&self) -> impl Iterator<Item = &str> {
         self.names.keys().map(|key| key.0.name.as_str())
@@ -196,4 +217,15 @@ pub struct PortSlot {
     pub links: Vec<LinkId>,
     /// The first outside bond, once seen.
     pub outside_bond: Option<Span>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Entry;
+
+    #[test]
+    fn an_entry_is_8_bytes_with_or_without_an_option() {
+        assert_eq!(std::mem::size_of::<Entry>(), 8);
+        assert_eq!(std::mem::size_of::<Option<Entry>>(), 8);
+    }
 }

@@ -12,12 +12,14 @@ use super::names::{did_you_mean, or_list};
 use super::scope::{Entry, ScopeId};
 use crate::graph::{BondId, ElementId, ElementKind, Expr, Var};
 
-fn parse_var(name: &str) -> Option<Var> {
-    match name {
-        "e" => Some(Var::E),
-        "f" => Some(Var::F),
-        "p" => Some(Var::P),
-        "q" => Some(Var::Q),
+/// By bytes: every bare name in a law or argument is tried here first, and a name's
+/// bytes need no UTF-8 check (see `ast::Name::as_bytes`).
+fn parse_var(name: &(impl AsRef<[u8]> + ?Sized)) -> Option<Var> {
+    match name.as_ref() {
+        b"e" => Some(Var::E),
+        b"f" => Some(Var::F),
+        b"p" => Some(Var::P),
+        b"q" => Some(Var::Q),
         _ => None,
     }
 }
@@ -106,7 +108,7 @@ impl<'a> Flattener<'a> {
             }
             let rest = &segments[i + 1..];
             match entry {
-                Entry::Instance(child) => scope = child,
+                Entry::Instance(child) => scope = child as usize,
                 Entry::Broken => return POISON,
                 Entry::Element(_) | Entry::Bond(_) | Entry::Port(_) if rest.len() == 1 => {
                     let var_name = &rest[0].name;
@@ -158,8 +160,8 @@ impl<'a> Flattener<'a> {
     /// `e`/`f` of a named bond or a port's merged bond.
     fn bond_var(&mut self, entry: Entry, var: Var, shown: &str, span: Span, ctx: &mut Ctx) -> Expr {
         let bond = match entry {
-            Entry::Bond(link) => self.links[link].bond,
-            Entry::Port(port) => self.ports[port]
+            Entry::Bond(link) => self.links[link as usize].bond,
+            Entry::Port(port) => self.ports[port as usize]
                 .links
                 .first()
                 .and_then(|l| self.links[*l].bond),
