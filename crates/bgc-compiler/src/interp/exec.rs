@@ -2,9 +2,10 @@
 //! no allocation, no lookups.
 
 use super::newton::{NewtonFailure, NewtonWork};
-use super::plan::{Kind, Op, Plan, Range};
-use super::program::{Block, Instr, call1, call2};
+use super::plan::{Kind, Plan, Range};
+use super::program::{Block, Instr, Reg, call1, call2};
 use super::regs::Regs;
+use super::step::Step;
 
 /// The first Newton step that failed during a run of code (its index among Newton
 /// steps), and why.
@@ -27,36 +28,105 @@ pub(super) fn run<R: Regs + ?Sized>(
     work: &mut [NewtonWork],
     failure: &mut Failure,
 ) {
-    // One flat match over every kind of op (rather than ranges and Newton first, then
-    // `exec`) so that dispatch is a single jump table.
-    for op in &plan.ops {
-        match *op {
-            Op::Range(i) => range(&plan.ranges[i as usize], r.slice()),
-            Op::One(Instr::Newton { block }) => {
-                newton(&blocks[block as usize], r.slice(), work, failure)
+    // One flat match over every kind of step, so that dispatch is a single jump
+    // table. `x` is the value of the previous scalar step (see `interp::step`).
+    // Ranges and Newton blocks are handled out of line, with what only they need
+    // behind one pointer: fewer values live across the loop, none reloaded per step.
+    let mut rest = Rest {
+        ranges: &plan.ranges,
+        blocks,
+        work,
+        failure,
+    };
+    let mut x = 0.0;
+    for step in &plan.steps {
+        x = match *step {
+            Step::Range(i) => {
+                rest.range(i, r.slice());
+                continue;
             }
-            Op::One(Instr::Copy { d, a }) => r.set(d, r.get(a)),
-            Op::One(Instr::Neg { d, a }) => r.set(d, -r.get(a)),
-            Op::One(Instr::Not { d, a }) => r.set(d, truth(r.get(a) == 0.0)),
-            Op::One(Instr::Add { d, a, b }) => r.set(d, r.get(a) + r.get(b)),
-            Op::One(Instr::Sub { d, a, b }) => r.set(d, r.get(a) - r.get(b)),
-            Op::One(Instr::Mul { d, a, b }) => r.set(d, r.get(a) * r.get(b)),
-            Op::One(Instr::Div { d, a, b }) => r.set(d, r.get(a) / r.get(b)),
-            Op::One(Instr::Pow { d, a, b }) => r.set(d, r.get(a).powf(r.get(b))),
-            Op::One(Instr::Square { d, a }) => r.set(d, r.get(a) * r.get(a)),
-            Op::One(Instr::MulAdd { d, a, b, c }) => r.set(d, r.get(a) * r.get(b) + r.get(c)),
-            Op::One(Instr::MulSub { d, a, b, c }) => r.set(d, r.get(a) * r.get(b) - r.get(c)),
-            Op::One(Instr::NegMulAdd { d, a, b, c }) => r.set(d, r.get(c) - r.get(a) * r.get(b)),
-            Op::One(Instr::Cmp { op, d, a, b }) => r.set(d, truth(op.eval(r.get(a), r.get(b)))),
-            Op::One(Instr::And { d, a, b }) => r.set(d, truth(r.get(a) != 0.0 && r.get(b) != 0.0)),
-            Op::One(Instr::Or { d, a, b }) => r.set(d, truth(r.get(a) != 0.0 || r.get(b) != 0.0)),
-            Op::One(Instr::Call1 { f, d, a }) => r.set(d, call1(f, r.get(a))),
-            Op::One(Instr::Call2 { f, d, a, b }) => r.set(d, call2(f, r.get(a), r.get(b))),
-            Op::One(Instr::Select { d, c, a, b }) => {
-                r.set(d, if r.get(c) != 0.0 { r.get(a) } else { r.get(b) })
+            Step::Newton(block) => {
+                rest.newton(block, r.slice());
+                continue;
             }
-        }
+            Step::Copy { d, a } => put(r, d, r.get(a)),
+            Step::Neg { d, a } => put(r, d, -r.get(a)),
+            Step::Not { d, a } => put(r, d, truth(r.get(a) == 0.0)),
+            Step::Add { d, a, b } => put(r, d, r.get(a) + r.get(b)),
+            Step::Sub { d, a, b } => put(r, d, r.get(a) - r.get(b)),
+            Step::Mul { d, a, b } => put(r, d, r.get(a) * r.get(b)),
+            Step::Div { d, a, b } => put(r, d, r.get(a) / r.get(b)),
+            Step::Pow { d, a, b } => put(r, d, r.get(a).powf(r.get(b))),
+            Step::Square { d, a } => put(r, d, r.get(a) * r.get(a)),
+            Step::MulAdd { d, a, b, c } => put(r, d, r.get(a) * r.get(b) + r.get(c)),
+            Step::MulSub { d, a, b, c } => put(r, d, r.get(a) * r.get(b) - r.get(c)),
+            Step::NegMulAdd { d, a, b, c } => put(r, d, r.get(c) - r.get(a) * r.get(b)),
+            Step::Lt { d, a, b } => put(r, d, truth(r.get(a) < r.get(b))),
+            Step::Le { d, a, b } => put(r, d, truth(r.get(a) <= r.get(b))),
+            Step::Gt { d, a, b } => put(r, d, truth(r.get(a) > r.get(b))),
+            Step::Ge { d, a, b } => put(r, d, truth(r.get(a) >= r.get(b))),
+            Step::Eq { d, a, b } => put(r, d, truth(r.get(a) == r.get(b))),
+            Step::Ne { d, a, b } => put(r, d, truth(r.get(a) != r.get(b))),
+            Step::And { d, a, b } => put(r, d, truth(r.get(a) != 0.0 && r.get(b) != 0.0)),
+            Step::Or { d, a, b } => put(r, d, truth(r.get(a) != 0.0 || r.get(b) != 0.0)),
+            Step::Sqrt { d, a } => put(r, d, r.get(a).sqrt()),
+            Step::Call1 { f, d, a } => put(r, d, call1(f, r.get(a))),
+            Step::Call2 { f, d, a, b } => put(r, d, call2(f, r.get(a), r.get(b))),
+            Step::Select { d, c, a, b } => {
+                put(r, d, if r.get(c) != 0.0 { r.get(a) } else { r.get(b) })
+            }
+            Step::NegX { d } => put(r, d, -x),
+            Step::SquareX { d } => put(r, d, x * x),
+            Step::SqrtX { d } => put(r, d, x.sqrt()),
+            Step::Call1X { f, d } => put(r, d, call1(f, x)),
+            Step::AddXR { d, b } => put(r, d, x + r.get(b)),
+            Step::AddRX { d, a } => put(r, d, r.get(a) + x),
+            Step::SubXR { d, b } => put(r, d, x - r.get(b)),
+            Step::SubRX { d, a } => put(r, d, r.get(a) - x),
+            Step::MulXR { d, b } => put(r, d, x * r.get(b)),
+            Step::MulRX { d, a } => put(r, d, r.get(a) * x),
+            Step::DivXR { d, b } => put(r, d, x / r.get(b)),
+            Step::DivRX { d, a } => put(r, d, r.get(a) / x),
+            Step::MulAddXRR { d, b, c } => put(r, d, x * r.get(b) + r.get(c)),
+            Step::MulAddRXR { d, a, c } => put(r, d, r.get(a) * x + r.get(c)),
+            Step::MulAddRRX { d, a, b } => put(r, d, r.get(a) * r.get(b) + x),
+            Step::MulSubXRR { d, b, c } => put(r, d, x * r.get(b) - r.get(c)),
+            Step::MulSubRXR { d, a, c } => put(r, d, r.get(a) * x - r.get(c)),
+            Step::MulSubRRX { d, a, b } => put(r, d, r.get(a) * r.get(b) - x),
+            Step::NegMulAddXRR { d, b, c } => put(r, d, r.get(c) - x * r.get(b)),
+            Step::NegMulAddRXR { d, a, c } => put(r, d, r.get(c) - r.get(a) * x),
+            Step::NegMulAddRRX { d, a, b } => put(r, d, x - r.get(a) * r.get(b)),
+            Step::SelectX { d, a, b } => put(r, d, if x != 0.0 { r.get(a) } else { r.get(b) }),
+        };
     }
+}
+
+/// What ranges and Newton steps read besides the registers.
+struct Rest<'a> {
+    ranges: &'a [Range],
+    blocks: &'a [Block],
+    work: &'a mut [NewtonWork],
+    failure: &'a mut Failure,
+}
+
+impl Rest<'_> {
+    #[inline(never)]
+    fn range(&mut self, i: u32, r: &mut [f64]) {
+        range(&self.ranges[i as usize], r);
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn newton(&mut self, block: u32, r: &mut [f64]) {
+        newton(&self.blocks[block as usize], r, self.work, self.failure);
+    }
+}
+
+/// Store `v` in register `d` and pass it on as the next step's `x`.
+#[inline(always)]
+fn put<R: Regs + ?Sized>(r: &mut R, d: Reg, v: f64) -> f64 {
+    r.set(d, v);
+    v
 }
 
 #[cold]

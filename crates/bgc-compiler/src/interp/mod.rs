@@ -12,6 +12,7 @@ pub mod newton;
 mod plan;
 pub mod program;
 mod regs;
+mod step;
 
 use std::collections::HashMap;
 
@@ -333,10 +334,16 @@ fn spread(x: &[f64], block: &mut [f64], layout: Layout) {
 }
 
 /// The inverse of [`spread`]: `block`, laid out by `layout`, into `out` in order.
+#[inline(always)]
 fn collect(block: &[f64], out: &mut [f64], layout: Layout) {
     let k = layout.k as usize;
     if k == 1 {
-        out.copy_from_slice(block);
+        if out.len() >= FEW {
+            out.copy_from_slice(block);
+        } else {
+            // A few results are cheaper copied one by one than through memcpy.
+            out.iter_mut().zip(block).for_each(|(o, &v)| *o = v);
+        }
         return;
     }
     let m = out.len() / k;

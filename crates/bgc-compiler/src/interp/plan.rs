@@ -7,11 +7,13 @@
 //! it did, so results stay bit-identical to the lowered order (which the code
 //! generator prints). Newton instructions are barriers: nothing moves across them.
 
+mod chain;
 mod fuse;
 mod renumber;
 mod schedule;
 
 use super::program::{Cmp, Instr, Reg};
+use super::step::{self, Step};
 use crate::ode::Func;
 
 /// The operation of an instruction, without its registers.
@@ -113,6 +115,8 @@ impl Range {
 #[derive(Clone, Debug, Default)]
 pub(super) struct Plan {
     pub ops: Vec<Op>,
+    /// `ops` as the interpreter executes them (see [`Plan::compiled`]).
+    pub steps: Vec<Step>,
     pub ranges: Vec<Range>,
     /// The registers holding the results, side by side: `out..out + n_out` in the
     /// order of `out_layout`, unless `gather` is set.
@@ -167,6 +171,14 @@ impl Plan {
             ops: code.iter().map(|&i| Op::One(i)).collect(),
             ..Plan::default()
         }
+        .compiled()
+    }
+
+    /// The plan with its scalar ops chained and its executable steps made.
+    fn compiled(mut self) -> Plan {
+        chain::chain(&mut self);
+        self.steps = step::compile(&self.ops);
+        self
     }
 }
 
@@ -294,12 +306,12 @@ pub(super) fn plan(
     next: &mut usize,
 ) -> Plan {
     if code.iter().any(|i| matches!(i, Instr::Newton { .. })) {
-        return schedule::with_newton(code, results, persistent.len(), next);
+        return schedule::with_newton(code, results, persistent.len(), next).compiled();
     }
     let items = schedule::items(code, persistent.len());
     let mut plan = renumber::renumber(&items, results, persistent, states, next);
     fuse::fuse(&mut plan);
-    plan
+    plan.compiled()
 }
 
 #[cfg(test)]

@@ -8,8 +8,10 @@ use crate::interp::program::{Instr, Reg};
 /// Fewer instructions than this of one kind stay scalar: a range's set-up costs
 /// about as much as several scalar dispatches, so short ranges made small models
 /// slower (measured: the quarter car's three ranges of two took 200 of its 750
-/// instructions per call).
-pub(super) const MIN_RANGE: usize = 8;
+/// instructions per call). Scalar steps that chain through the previous value (see
+/// `interp::step`) moved the break-even further: the 10-cell chain took 881
+/// instructions per call all scalar against 1129 with ranges of 9 and 10.
+pub(super) const MIN_RANGE: usize = 16;
 
 /// How many non-members a range's search steps over in a row before it stops.
 const MAX_MISSES: usize = 4;

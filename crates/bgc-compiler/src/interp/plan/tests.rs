@@ -1,9 +1,11 @@
 //! Plans compute bit for bit what the lowered code computes, with fewer dispatches
 //! when registers step evenly.
 
-use super::{Kind, Layout, Op, Plan, plan};
+use super::{Kind, Layout, Op, Plan, plan, schedule};
 use crate::interp::exec;
-use crate::interp::program::{Instr, Reg};
+use crate::interp::program::{Cmp, Instr, Reg};
+use crate::interp::step::Step;
+use crate::ode::Func;
 
 /// Registers: 0 = param `k`, 1 = param `c`, 2..2+2n = states (p, q interleaved), then
 /// temporaries: per cell `v = p / k`, `rel = v_prev - v`, `f = k * q + c * rel`, and
@@ -93,7 +95,8 @@ fn run_with_states(
 /// gathered.
 #[test]
 fn interleaved_states_are_loaded_side_by_side() {
-    for n in [9, 40] {
+    // Long enough for ranges (see `schedule::MIN_RANGE`).
+    for n in [20, 40] {
         let (code, results, n_regs) = chain(n);
         let states: Vec<Reg> = (2..2 + 2 * n).collect();
         let mut rng = fastrand::Rng::with_seed(7 + n as u64);
@@ -116,7 +119,7 @@ fn interleaved_states_are_loaded_side_by_side() {
 
 #[test]
 fn chain_plans_agree_with_the_lowered_order() {
-    for n in [1, 2, 3, 9, 40] {
+    for n in [1, 2, 3, 9, 20, 40] {
         let (code, results, n_regs) = chain(n);
         let mut rng = fastrand::Rng::with_seed(n as u64);
         let regs: Vec<f64> = (0..n_regs).map(|_| rng.f64() * 2.0 - 1.0).collect();
@@ -128,7 +131,7 @@ fn chain_plans_agree_with_the_lowered_order() {
             .collect();
         let (got, ops) = run(&code, &results, n_regs, &regs);
         assert_eq!(got, expected, "{n} cells");
-        if n >= 9 {
+        if n as usize > schedule::MIN_RANGE {
             // Per kind one range (plus gathers and the result copy), not one per cell.
             assert!(
                 ops <= 12,
@@ -206,4 +209,85 @@ fn single_use_products_fold_into_their_reader() {
     assert_eq!(got, expected);
     // Three products folded away: 12 instructions in 9 ops.
     assert_eq!(ops, 9);
+}
+
+/// Chaining puts an op right after the op whose value it reads, and that op then
+/// takes the value from the previous step rather than its register.
+#[test]
+fn dependent_ops_are_chained_through_the_previous_value() {
+    let code = [
+        Instr::Add { d: 5, a: 0, b: 1 },
+        Instr::Mul { d: 6, a: 2, b: 3 },
+        Instr::Sub { d: 7, a: 4, b: 5 },
+        Instr::Div { d: 8, a: 7, b: 6 },
+    ];
+    let p = Plan::scalar(&code);
+    assert_eq!(
+        p.steps,
+        [
+            Step::Add { d: 5, a: 0, b: 1 },
+            Step::SubRX { d: 7, a: 4 },
+            Step::Mul { d: 6, a: 2, b: 3 },
+            Step::DivRX { d: 8, a: 7 },
+        ]
+    );
+}
+
+/// Random straight-line code that reuses registers (so reordering must respect
+/// every read and write), with every kind of instruction: the executed plan leaves
+/// every register bit for bit as the lowered order does.
+#[test]
+fn chained_steps_agree_with_the_lowered_order() {
+    let funcs = [Func::Sqrt, Func::Cos, Func::Exp, Func::Abs];
+    for seed in 0..40 {
+        let mut rng = fastrand::Rng::with_seed(seed);
+        let n_regs = 14;
+        let mut reg = || rng.u32(0..n_regs);
+        let mut code = Vec::new();
+        let mut kinds = fastrand::Rng::with_seed(seed + 1000);
+        for _ in 0..120 {
+            let (d, a, b, c) = (4 + reg() % (n_regs - 4), reg(), reg(), reg());
+            code.push(match kinds.u32(0..16) {
+                0 => Instr::Copy { d, a },
+                1 => Instr::Neg { d, a },
+                2 => Instr::Add { d, a, b },
+                3 => Instr::Sub { d, a, b },
+                4 => Instr::Mul { d, a, b },
+                5 => Instr::Div { d, a, b },
+                6 => Instr::Square { d, a },
+                7 => Instr::MulAdd { d, a, b, c },
+                8 => Instr::MulSub { d, a, b, c },
+                9 => Instr::NegMulAdd { d, a, b, c },
+                10 => Instr::Cmp {
+                    op: Cmp::Lt,
+                    d,
+                    a,
+                    b,
+                },
+                11 => Instr::Select { d, c, a, b },
+                12 => Instr::Not { d, a },
+                13 => Instr::And { d, a, b },
+                _ => Instr::Call1 {
+                    f: funcs[kinds.usize(0..funcs.len())],
+                    d,
+                    a,
+                },
+            });
+        }
+        let regs: Vec<f64> = (0..n_regs).map(|_| rng.f64() * 4.0 - 2.0).collect();
+        let mut scalar = regs.clone();
+        exec::run_straight(&code, &mut scalar[..]);
+        let p = Plan::scalar(&code);
+        let mut got = regs.clone();
+        exec::run(&p, &mut got[..], &[], &mut [], &mut None);
+        // Rust leaves the sign and payload of a NaN result unspecified (the machine
+        // code may take either operand's), so NaNs only have to be NaN on both sides.
+        let bits = |r: &[f64]| {
+            (r.iter())
+                .map(|v| if v.is_nan() { None } else { Some(v.to_bits()) })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&got), bits(&scalar), "seed {seed}");
+        assert!(scalar.iter().any(|v| !v.is_nan()), "seed {seed}: all NaN");
+    }
 }
