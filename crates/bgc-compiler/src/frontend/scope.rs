@@ -122,11 +122,19 @@ impl Hasher for NameHasher {
             let word: [u8; 8] = chunk.try_into().expect("chunks_exact gives 8 bytes");
             self.add(u64::from_le_bytes(word));
         }
+        // The last 1-7 bytes as one word from fixed-size reads (two overlapping ones
+        // for 4-7 bytes; first, middle and last byte for 1-3): a copy of a length
+        // known only at run time is a call to `memcpy`, dearer than the whole hash of
+        // a short name. Equal byte strings still give equal words.
         let rest = chunks.remainder();
-        if !rest.is_empty() {
-            let mut word = [0u8; 8];
-            word[..rest.len()].copy_from_slice(rest);
-            self.add(u64::from_le_bytes(word));
+        let n = rest.len();
+        if n >= 4 {
+            let low = u32::from_le_bytes([rest[0], rest[1], rest[2], rest[3]]);
+            let high = u32::from_le_bytes([rest[n - 4], rest[n - 3], rest[n - 2], rest[n - 1]]);
+            self.add(u64::from(low) | (u64::from(high) << 32));
+        } else if n > 0 {
+            let word = u32::from_le_bytes([rest[0], rest[n / 2], rest[n - 1], 0]);
+            self.add(u64::from(word));
         }
     }
 
@@ -172,6 +180,9 @@ impl Scope<'_> {
     /// the allocation.
     pub fn element_name(&self, name: &ast::Name) -> Box<str> {
         let text = name.as_str();
+        if self.prefix.is_empty() {
+            return text.into();
+        }
         let mut path = String::with_capacity(self.prefix.len() + text.len());
         path.push_str(&self.prefix);
         path.push_str(text);
