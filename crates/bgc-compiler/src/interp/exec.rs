@@ -212,6 +212,8 @@ fn lanes3(g: &Range, r: &mut [f64], f: impl Fn(f64, f64, f64) -> f64) {
 }
 
 /// A range: the common kinds as tight loops, the rest one instruction at a time.
+/// Inlined into [`Rest::range`], its only caller, so a range costs one call.
+#[inline(always)]
 fn range(g: &Range, r: &mut [f64]) {
     if g.sliced {
         return sliced(g, r);
