@@ -108,7 +108,7 @@ impl ElementKind {
     }
 }
 
-/// One element or junction of the flat graph. 104 bytes, where it was 184: a model of
+/// One element or junction of the flat graph. 96 bytes, where it was 184: a model of
 /// 10^5 cells holds 6 * 10^5 of them, and at that size the pages they fill cost as
 /// much time as the instructions that fill them. The rarely given parts are boxed.
 #[derive(Clone, Debug)]
@@ -130,7 +130,10 @@ pub struct Element {
     pub ports: Ports,
     /// The capsule instance that declared it, if any.
     pub instance: Option<InstanceId>,
-    pub doc: Option<Box<str>>,
+    /// The doc comment, if any (rare): boxed twice so that an element without one
+    /// pays 8 bytes for it, not 16.
+    #[allow(clippy::box_collection)]
+    pub doc: Option<Box<String>>,
     pub span: Span,
 }
 
@@ -426,7 +429,7 @@ impl Expr {
 #[cfg(test)]
 mod tests {
     #[test]
-    fn an_element_is_104_bytes() {
-        assert_eq!(std::mem::size_of::<super::Element>(), 104);
+    fn an_element_is_96_bytes() {
+        assert_eq!(std::mem::size_of::<super::Element>(), 96);
     }
 }

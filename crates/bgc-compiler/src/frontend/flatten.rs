@@ -255,7 +255,8 @@ impl<'a> Flattener<'a> {
                             .iter()
                             .map(|end| names.get(&end.segments[0].name)),
                     );
-                    chains.push((chain, first_link, first_end));
+                    // As `u32`: 16 bytes a chain instead of 24 (5 * 10^5 chains).
+                    chains.push((chain, compact(first_link), compact(first_end)));
                 }
             }
         }
@@ -263,6 +264,7 @@ impl<'a> Flattener<'a> {
             self.report_unknown_args(&args, component);
         }
         for (chain, first_link, first_end) in chains {
+            let (first_link, first_end) = (first_link as usize, first_end as usize);
             let early = &early[first_end..first_end + chain.ends.len()];
             self.connect_chain(scope, chain, first_link, early);
         }
@@ -517,7 +519,7 @@ impl<'a> Flattener<'a> {
                 initial: None,
                 ports: Ports::new(),
                 instance: self.scopes[scope].instance,
-                doc: decl.doc().map(|doc| doc.as_str().into()),
+                doc: decl.doc().cloned().map(Box::new),
                 span: decl.name.span,
             });
             self.element_decls.push((decl, scope));
