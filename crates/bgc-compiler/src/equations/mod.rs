@@ -77,10 +77,8 @@ pub fn generate(
 #[inline(never)]
 fn order(ctx: &mut Ctx<'_>) -> (Vec<Block>, Deps) {
     let deps = sort::dependencies(ctx);
-    let undefined: Vec<usize> = (0..ctx.unknowns.len())
-        .filter(|&u| ctx.unknowns[u].def.is_none())
-        .collect();
-    if let Some(&u) = undefined.first() {
+    let undefined = ctx.unknowns.iter().position(|u| u.def.is_none());
+    if let Some(u) = undefined {
         let name = ctx.name(u as u32);
         ctx.diags.push(Diagnostic::error(
             codes::UNDEFINED_QUANTITY,
@@ -89,10 +87,9 @@ fn order(ctx: &mut Ctx<'_>) -> (Vec<Block>, Deps) {
         ));
         return (Vec::new(), Deps::default());
     }
-    let components = sort::components(&deps);
     let mut blocks = Vec::with_capacity(ctx.unknowns.len());
     let mut current = vec![true; ctx.unknowns.len()];
-    for members in components.iter() {
+    sort::for_each_component(&deps, |members| {
         let first = members[0];
         if members.len() == 1
             && !sort::is_self_loop(&deps, first as usize)
@@ -109,7 +106,7 @@ fn order(ctx: &mut Ctx<'_>) -> (Vec<Block>, Deps) {
             }
             blocks.extend(loops::solve_loop(ctx, &deps, members));
         }
-    }
+    });
     let deps = Deps {
         rows: Some(deps),
         current,

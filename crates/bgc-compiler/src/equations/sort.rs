@@ -85,7 +85,8 @@ pub fn dependencies(ctx: &Ctx<'_>) -> Rows {
 }
 
 /// Append the distinct `Var` leaves under `root` to `vars`; `stamp` marks nodes seen
-/// in this pass.
+/// in this pass (each pass is one call: an operator on two leaves is answered without
+/// stamping them).
 pub fn read_vars(
     dag: &Dag,
     root: NodeId,
@@ -94,6 +95,17 @@ pub fn read_vars(
     stack: &mut Vec<NodeId>,
     vars: &mut Vec<u32>,
 ) {
+    // An operator on two leaves (a junction's sum of two flows, `x / m`): the walk's
+    // result without the walk, in its order (the second operand is popped first).
+    if let Node::Binary(_, a, b) | Node::Call2(_, a, b) = dag.node(root)
+        && let (Some(va), Some(vb)) = (leaf_var(dag, a), leaf_var(dag, b))
+    {
+        vars.extend(vb);
+        if a != b {
+            vars.extend(va);
+        }
+        return;
+    }
     stack.push(root);
     while let Some(id) = stack.pop() {
         if stamp[id.index()] == pass {
@@ -108,6 +120,16 @@ pub fn read_vars(
     }
 }
 
+/// For a leaf node, the unknown it reads if any (`Some(None)` for a constant, param,
+/// state, time or mode); `None` for an operator.
+fn leaf_var(dag: &Dag, id: NodeId) -> Option<Option<u32>> {
+    match dag.node(id) {
+        Node::Var(v) => Some(Some(v)),
+        Node::Const(_) | Node::Time | Node::Param(_) | Node::State(_) | Node::Mode(_) => Some(None),
+        _ => None,
+    }
+}
+
 /// Strongly connected components of the graph `0..n` → `successors`, each emitted
 /// after every component it reaches (so: dependencies first). Members of a
 /// component come in discovery order.
@@ -117,6 +139,17 @@ pub fn read_vars(
 /// when its index is not `DONE` (no separate flag array to keep up). Each frame keeps
 /// its successors' position in the flat item array, not the row to look up again.
 pub fn components(successors: &Rows) -> Rows {
+    let mut result = Rows::with_capacity(successors.len(), successors.len());
+    for_each_component(successors, |members| {
+        result.items.extend_from_slice(members);
+        result.end_row();
+    });
+    result
+}
+
+/// [`components`], each handed to `emit` as it is found instead of collected (the
+/// causal order takes them one by one: no second pass over a table of them).
+pub fn for_each_component(successors: &Rows, mut emit: impl FnMut(&[u32])) {
     const UNSEEN: u32 = u32::MAX;
     const DONE: u32 = u32::MAX - 1;
     let n = successors.len();
@@ -124,7 +157,6 @@ pub fn components(successors: &Rows) -> Rows {
     // Per node: (discovery index, lowest index reachable on the stack).
     let mut marks = vec![(UNSEEN, 0u32); n];
     let mut stack: Vec<u32> = Vec::new();
-    let mut result = Rows::with_capacity(n, n);
     let mut next = 0u32;
     let start_of = &successors.start;
     let items = &successors.items;
@@ -167,8 +199,7 @@ pub fn components(successors: &Rows) -> Rows {
                 if stack.last() == Some(&(v as u32)) {
                     stack.pop();
                     marks[v].0 = DONE;
-                    result.items.push(v as u32);
-                    result.end_row();
+                    emit(&[v as u32]);
                     continue;
                 }
                 // Members are the stack above `v`, `v` first (discovery order).
@@ -179,13 +210,11 @@ pub fn components(successors: &Rows) -> Rows {
                 for &w in &stack[at..] {
                     marks[w as usize].0 = DONE;
                 }
-                result.items.extend_from_slice(&stack[at..]);
+                emit(&stack[at..]);
                 stack.truncate(at);
-                result.end_row();
             }
         }
     }
-    result
 }
 
 /// True when the single-member component `u` reads itself.
