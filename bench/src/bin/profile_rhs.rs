@@ -37,6 +37,10 @@ fn system(case: Case, backend: &str) -> Option<Box<dyn System>> {
         }
         ("generated", Case::Chain(10)) => Box::new(generated::chain_10::Model::new()),
         ("generated", Case::Chain(100)) => Box::new(generated::chain_100::Model::new()),
+        #[cfg(big_chains)]
+        ("generated", Case::Chain(1000)) => Box::new(generated::chain_1000::Model::new()),
+        #[cfg(big_chains)]
+        ("generated", Case::Chain(10_000)) => Box::new(generated::chain_10000::Model::new()),
         _ => return None,
     })
 }

@@ -367,6 +367,41 @@ fn driven_chain_of(n: usize) -> ode::System {
     b.finish()
 }
 
+/// The lines of the generated library's `fn name(` method, up to its closing brace.
+fn method_text(library: &str, name: &str) -> String {
+    let start = library
+        .find(&format!("fn {name}("))
+        .unwrap_or_else(|| panic!("no fn {name}"));
+    let end = library[start..].find("\n    }\n").unwrap() + start;
+    library[start..end].to_string()
+}
+
+/// The 50-cell chain's RHS and Jacobian are each one loop over its repeated cells
+/// (the equivalence test below runs it against the interpreter), and the 10-cell
+/// chain, with too few repeats, stays straight-line code.
+#[test]
+fn a_repeated_chain_is_generated_as_a_loop() {
+    let opts = codegen::Options {
+        runtime: RuntimeDep::Version("0.1".to_string()),
+        crate_name: "chain".to_string(),
+    };
+    let library = |sys: &ode::System| {
+        let krate = codegen::emit(sys, &opts);
+        let lib = krate.files.iter().find(|(p, _)| p.ends_with("lib.rs"));
+        lib.unwrap().1.clone()
+    };
+    let big = library(&driven_chain_of(50));
+    for name in ["rhs", "jacobian"] {
+        let text = method_text(&big, name);
+        assert_eq!(text.matches("for lj in 0..").count(), 1, "{name}:\n{text}");
+        assert!(text.lines().count() < 120, "{name}:\n{text}");
+    }
+    let rhs = method_text(&big, "rhs");
+    assert!(rhs.contains("blocks of 13 lines"), "{rhs}");
+    let small = library(&driven_chain());
+    assert!(!small.contains("for lj in"), "{small}");
+}
+
 #[test]
 fn generated_crates_match_the_interpreter() {
     if !cargo_available() {
@@ -414,6 +449,14 @@ fn generated_crates_match_the_interpreter() {
                 Run::new("radau5", 1.0, None),
             ],
         ),
+        (
+            "driven_chain_50",
+            driven_chain_of(50),
+            vec![
+                Run::new("dopri5", 1.0, Some(0.05)),
+                Run::new("radau5", 1.0, None),
+            ],
+        ),
     ];
     let mut overridden = Run::new("dopri5", 3.0, Some(0.5));
     overridden.params = vec![("zeta".to_string(), 0.5), ("q0".to_string(), 0.25)];
@@ -448,8 +491,8 @@ fn rejects_bad_params_like_bgc_sim(binary: &Path) {
     );
 }
 
-/// A 1000-cell chain's crate (about 7,000 `let`s in one function) builds with cargo's
-/// `dev` profile — with debug information there, LLVM's DWARF writer recursed once per
+/// A 1000-cell chain's crate (once about 7,000 `let`s in one function, now loops over
+/// the cells with the ends' few hundred around them) builds with cargo's `dev` profile — with debug information there, LLVM's DWARF writer recursed once per
 /// nested `let` scope and rustc died of a stack overflow — and its debug binary gives
 /// the interpreter's results over a short run.
 #[test]

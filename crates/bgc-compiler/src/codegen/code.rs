@@ -1,11 +1,13 @@
 //! Printing lowered instructions as Rust statements, one per instruction, in the
 //! interpreter's order and with its operations, so results are bit-identical.
 
+use std::collections::HashMap;
 use std::fmt::Write;
 
 use super::lazy::{self, Arms};
 use super::mangle::float_literal;
-use super::order::{Item, Line, demand_order, dest, plan};
+use super::order::{Item, Line, demand_order, dest, operands, plan};
+use super::repeat;
 use crate::interp::program::{Instr, Lowered, Reg, RegKind};
 use crate::ode::Func;
 
@@ -18,9 +20,15 @@ pub struct Printer<'a> {
     pub lowered: &'a Lowered,
     /// Mangled names of the algebraic variables, by index.
     pub vars: Vec<String>,
+    /// The algebraic variables' names in the model, for comments.
+    pub names: Vec<String>,
     /// The text printed so far.
     pub out: String,
     pub indent: usize,
+    /// Names of registers a loop left in its carried variables ([`repeat`]).
+    pub alias: HashMap<Reg, String>,
+    /// Loops printed so far, which number their carried variables.
+    pub loops: usize,
 }
 
 impl Printer<'_> {
@@ -34,6 +42,9 @@ impl Printer<'_> {
 
     /// The expression reading register `r`.
     pub fn reg(&self, r: Reg) -> String {
+        if let Some(name) = self.alias.get(&r) {
+            return name.clone();
+        }
         match self.lowered.regs[r as usize] {
             RegKind::Const(v) => float_literal(v),
             RegKind::Param(i) => format!("p[{i}]"),
@@ -64,8 +75,21 @@ impl Printer<'_> {
             }
             return;
         };
+        let runs = repeat::find(self.lowered, code, &lines, &arms, results, split);
+        let mut runs = runs.iter().peekable();
         let mut slot = 0;
-        for line in lines {
+        let mut n = 0;
+        while n < lines.len() {
+            if let Some(run) = runs.next_if(|run| run.start == n) {
+                self.run_loop(code, &lines, run, out, split);
+                let end = n + run.period * run.blocks;
+                let pairs = (lines[n..end].iter()).filter(|l| matches!(l, Line::Pair(..)));
+                slot += 2 * pairs.count();
+                n = end;
+                continue;
+            }
+            let line = lines[n];
+            n += 1;
             match line {
                 Line::Instr(i) => self.lazy_instr(code, i, &arms),
                 Line::Pair(i, j) => {
@@ -124,13 +148,7 @@ impl Printer<'_> {
     /// needs `unsafe`, which crates including the generated code forbid.)
     fn store(&mut self, out: &str, k: usize, r: Reg, split: bool) {
         let value = self.reg(r);
-        if !split {
-            self.line(&format!("{out}[{k}] = {value};"));
-        } else if k % 2 == 1 {
-            self.line(&format!("{out}_odd[{k}].set({value});"));
-        } else {
-            self.line(&format!("{out}[{k}].set({value});"));
-        }
+        self.line(&store_text(out, &k.to_string(), k % 2 == 1, &value, split));
     }
 
     /// Print `code`; in a Newton block's closure (`inner`) temporaries are assigned to
@@ -188,40 +206,60 @@ impl Printer<'_> {
 
     /// The destination and the Rust expression of one instruction.
     fn expr(&self, ins: Instr) -> (Reg, String) {
-        let r = |x: Reg| self.reg(x);
+        self.expr_named(ins, &|_, r| self.reg(r))
+    }
+
+    /// [`Printer::expr`] with operand `k` (in [`operands`] order) of register `r`
+    /// printed as `name(k, r)`.
+    pub fn expr_named(&self, ins: Instr, name: &dyn Fn(usize, Reg) -> String) -> (Reg, String) {
+        let o: Vec<String> = (operands(ins).into_iter().flatten().enumerate())
+            .map(|(k, r)| name(k, r))
+            .collect();
+        // Operands `a`, `b`, `c` are `o[0]`, `o[1]`, `o[2]`; a select's `c, a, b`.
         let truth = |cond: String| format!("if {cond} {{ 1.0_f64 }} else {{ 0.0_f64 }}");
-        match ins {
-            Instr::Copy { d, a } => (d, r(a)),
-            Instr::Neg { d, a } => (d, format!("-{}", r(a))),
-            Instr::Not { d, a } => (d, truth(format!("{} == 0.0", r(a)))),
-            Instr::Add { d, a, b } => (d, format!("{} + {}", r(a), r(b))),
-            Instr::Sub { d, a, b } => (d, format!("{} - {}", r(a), r(b))),
-            Instr::Mul { d, a, b } => (d, format!("{} * {}", r(a), r(b))),
-            Instr::Div { d, a, b } => (d, format!("{} / {}", r(a), r(b))),
-            Instr::Pow { d, a, b } => {
+        let (a, b) = (|| o[0].clone(), || o[1].clone());
+        let e = match ins {
+            Instr::Copy { .. } => a(),
+            Instr::Neg { .. } => format!("-{}", a()),
+            Instr::Not { .. } => truth(format!("{} == 0.0", a())),
+            Instr::Add { .. } => format!("{} + {}", a(), b()),
+            Instr::Sub { .. } => format!("{} - {}", a(), b()),
+            Instr::Mul { .. } => format!("{} * {}", a(), b()),
+            Instr::Div { .. } => format!("{} / {}", a(), b()),
+            Instr::Pow { b: exp, .. } => {
                 // LLVM rewrites `powf` by some constants (0.5 becomes `sqrt`), which
                 // rounds differently from the interpreter's libm `pow`: hide them.
-                let exponent = match self.lowered.regs[b as usize] {
-                    RegKind::Const(_) => format!("std::hint::black_box({})", r(b)),
-                    _ => r(b),
+                let exponent = match self.lowered.regs[exp as usize] {
+                    RegKind::Const(_) => format!("std::hint::black_box({})", b()),
+                    _ => b(),
                 };
-                (d, format!("{}.powf({exponent})", r(a)))
+                format!("{}.powf({exponent})", a())
             }
-            Instr::Square { d, a } => (d, format!("{} * {}", r(a), r(a))),
-            Instr::MulAdd { d, a, b, c } => (d, format!("{} * {} + {}", r(a), r(b), r(c))),
-            Instr::MulSub { d, a, b, c } => (d, format!("{} * {} - {}", r(a), r(b), r(c))),
-            Instr::NegMulAdd { d, a, b, c } => (d, format!("{} - {} * {}", r(c), r(a), r(b))),
-            Instr::Cmp { op, d, a, b } => (d, truth(format!("{} {} {}", r(a), op.symbol(), r(b)))),
-            Instr::And { d, a, b } => (d, truth(format!("{} != 0.0 && {} != 0.0", r(a), r(b)))),
-            Instr::Or { d, a, b } => (d, truth(format!("{} != 0.0 || {} != 0.0", r(a), r(b)))),
-            Instr::Call1 { f, d, a } => (d, call1(f, &r(a))),
-            Instr::Call2 { f, d, a, b } => (d, format!("{}.{}({})", r(a), method(f), r(b))),
-            Instr::Select { d, c, a, b } => (
-                d,
-                format!("if {} != 0.0 {{ {} }} else {{ {} }}", r(c), r(a), r(b)),
-            ),
+            Instr::Square { .. } => format!("{} * {}", a(), a()),
+            Instr::MulAdd { .. } => format!("{} * {} + {}", a(), b(), o[2]),
+            Instr::MulSub { .. } => format!("{} * {} - {}", a(), b(), o[2]),
+            Instr::NegMulAdd { .. } => format!("{} - {} * {}", o[2], a(), b()),
+            Instr::Cmp { op, .. } => truth(format!("{} {} {}", a(), op.symbol(), b())),
+            Instr::And { .. } => truth(format!("{} != 0.0 && {} != 0.0", a(), b())),
+            Instr::Or { .. } => truth(format!("{} != 0.0 || {} != 0.0", a(), b())),
+            Instr::Call1 { f, .. } => call1(f, &a()),
+            Instr::Call2 { f, .. } => format!("{}.{}({})", a(), method(f), b()),
+            Instr::Select { .. } => format!("if {} != 0.0 {{ {} }} else {{ {} }}", a(), b(), o[2]),
             Instr::Newton { .. } => panic!("a Newton instruction has no expression"),
-        }
+        };
+        (dest(ins), e)
+    }
+}
+
+/// `out[index] = value` as Rust, through the odd view if `odd` and `split`
+/// ([`Printer::store`]).
+pub fn store_text(out: &str, index: &str, odd: bool, value: &str, split: bool) -> String {
+    if !split {
+        format!("{out}[{index}] = {value};")
+    } else if odd {
+        format!("{out}_odd[{index}].set({value});")
+    } else {
+        format!("{out}[{index}].set({value});")
     }
 }
 

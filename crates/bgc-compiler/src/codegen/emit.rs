@@ -1,6 +1,8 @@
 //! The generated library (`src/lib.rs`): a `Model` implementing `bgc_runtime::System`
 //! with straight-line Rust for setup, rhs, Jacobian, roots and outputs.
 
+use std::collections::HashMap;
+
 use super::code::{Printer, pair_slots, splits};
 use super::mangle::{Mangler, comment};
 use crate::interp::lower::output_nodes;
@@ -14,8 +16,11 @@ pub fn library(sys: &ode::System, lowered: &Lowered) -> String {
     let mut p = Printer {
         lowered,
         vars,
+        names: sys.vars.iter().map(|v| v.name.clone()).collect(),
         out: String::new(),
         indent: 0,
+        alias: HashMap::new(),
+        loops: 0,
     };
     let mut programs = vec![
         (&lowered.rhs, &lowered.derivatives),

@@ -96,7 +96,7 @@ pub fn calls_first(code: &[Instr], arms: &Arms, n_regs: usize) -> Vec<usize> {
 }
 
 /// Select `s` and every instruction printed inside it, nested arms included.
-fn subtree(arms: &Arms, s: usize) -> Vec<usize> {
+pub fn subtree(arms: &Arms, s: usize) -> Vec<usize> {
     let mut all = vec![s];
     let mut k = 0;
     while k < all.len() {

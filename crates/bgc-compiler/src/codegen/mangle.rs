@@ -156,9 +156,17 @@ fn base_ident(name: &str) -> String {
     if out.is_empty() || out.starts_with(|c: char| c.is_ascii_digit()) {
         out.insert(0, '_');
     }
+    let digits = |s: &str| s.bytes().all(|b| b.is_ascii_digit() || b == b'_');
     let temp_like =
         out.len() > 1 && out.starts_with('r') && out[1..].bytes().all(|b| b.is_ascii_digit());
-    if KEYWORDS.contains(&out.as_str()) || RESERVED.contains(&out.as_str()) || temp_like {
+    // A loop's counter `lj`, its locals `lv<n>_<n>` and carried values `lc<n>_<n>_<n>`.
+    let loop_like =
+        out == "lj" || ((out.starts_with("lv") || out.starts_with("lc")) && digits(&out[2..]));
+    if KEYWORDS.contains(&out.as_str())
+        || RESERVED.contains(&out.as_str())
+        || temp_like
+        || loop_like
+    {
         out.push('_');
     }
     out
@@ -257,6 +265,16 @@ mod tests {
                 "_9lives", "r12_", "__", "___2"
             ]
         );
+    }
+
+    #[test]
+    fn loop_names_are_avoided() {
+        let mut m = Mangler::new();
+        let got: Vec<String> = ["lj", "lv3_0", "lc0_12_1", "lv3x", "lcd"]
+            .iter()
+            .map(|n| m.mangle(n))
+            .collect();
+        assert_eq!(got, ["lj_", "lv3_0_", "lc0_12_1_", "lv3x", "lcd"]);
     }
 
     #[test]

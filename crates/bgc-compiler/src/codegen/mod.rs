@@ -11,8 +11,10 @@ mod crate_files;
 mod emit;
 mod format;
 mod lazy;
+mod looped;
 pub mod mangle;
 mod order;
+mod repeat;
 
 use std::path::PathBuf;
 
