@@ -396,6 +396,10 @@ fn method(p: &mut Printer, signature: &str, code: &[Instr], out: &str, results: 
     p.line("");
 }
 
+/// From this many equal initial values in a row, `initial_state` fills a range (as
+/// many as a loop needs lines, so small models keep their code).
+const FILL_FROM: usize = 64;
+
 fn system_impl(p: &mut Printer, sys: &ode::System) {
     let l = p.lowered;
     p.line("impl System for Model {");
@@ -418,8 +422,20 @@ fn system_impl(p: &mut Printer, sys: &ode::System) {
     p.line("    self.last_error = None;");
     p.line("    let p = &self.params;");
     p.line("    let d = &self.derived;");
-    for (i, &r) in l.init.iter().enumerate() {
-        p.line(&format!("    x[{i}] = {};", p.reg(r)));
+    // States with the same initial register in a row are filled at once (a chain's
+    // thousands of zeros), one line each otherwise.
+    let mut i = 0;
+    while i < l.init.len() {
+        let r = l.init[i];
+        let n = l.init[i..].iter().take_while(|&&s| s == r).count();
+        if n >= FILL_FROM {
+            p.line(&format!("    x[{i}..{}].fill({});", i + n, p.reg(r)));
+        } else {
+            for k in i..i + n {
+                p.line(&format!("    x[{k}] = {};", p.reg(r)));
+            }
+        }
+        i += n;
     }
     p.line("}");
     p.line("");
