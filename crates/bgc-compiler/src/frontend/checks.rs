@@ -20,14 +20,27 @@ fn usual_into(kind: ElementKind) -> Option<bool> {
 impl Flattener<'_> {
     /// Check bond counts and fill `Element::ports` from the bonds at each port, in
     /// the order they were joined in (bond order: a bond never joins an element to
-    /// itself). The ends are bucketed by element in one flat table, where a list per
-    /// port per element took 72 bytes and an allocation for each of 6 * 10^5 elements.
+    /// itself). Unnumbered ends go straight into the element's inline ports; only
+    /// numbered ones (two-ports) wait in a side table, where a table of every end
+    /// and its bucket offsets took 14 MB at 10^5 cells.
     pub fn check_structure(&mut self) {
-        let (starts, ends) = ends_by_element(&self.graph);
+        let numbered = self.gather_ports();
+        let mut next = 0;
         for index in 0..self.graph.elements.len() {
-            let at = &ends[starts[index] as usize..starts[index + 1] as usize];
-            let on = |port: u8| at.iter().filter(move |(p, _)| *p == port).map(|(_, b)| *b);
-            let mut own: Ports = on(0).collect();
+            let first = next;
+            while numbered
+                .get(next)
+                .is_some_and(|end| end.0 as usize == index)
+            {
+                next += 1;
+            }
+            let at = &numbered[first..next];
+            let on = |port: u8| {
+                at.iter()
+                    .filter(move |(_, p, _)| *p == port)
+                    .map(|(_, _, b)| *b)
+            };
+            let mut own: Ports = std::mem::take(&mut self.graph.elements[index].ports);
             let element = &self.graph.elements[index];
             let (kind, name, span) = (element.kind, &element.name, element.span);
             if !self.excused.is_empty()
@@ -145,29 +158,26 @@ impl Flattener<'_> {
     }
 }
 
-/// Every bond end grouped by element (a stable counting sort, so each element's ends
-/// stay in bond order): element `i`'s ends, as (port, bond), are
-/// `ends[starts[i]..starts[i + 1]]`.
-fn ends_by_element(graph: &crate::graph::BondGraph) -> (Vec<u32>, Vec<(u8, BondId)>) {
-    let mut starts = vec![0u32; graph.elements.len() + 1];
-    for bond in &graph.bonds {
-        for end in [bond.from, bond.to] {
-            starts[end.element.index() + 1] += 1;
+impl Flattener<'_> {
+    /// Push every port-0 end (one-ports, junctions) onto its element's ports in bond
+    /// order, and return the numbered ends as (element, port, bond) sorted by element;
+    /// the sort is stable, so each element's ends stay in bond order.
+    fn gather_ports(&mut self) -> Vec<(u32, u8, BondId)> {
+        let graph = &mut self.graph;
+        let mut numbered = Vec::new();
+        for (id, bond) in graph.bonds.iter().enumerate() {
+            let id = BondId(id as u32);
+            for end in [bond.from, bond.to] {
+                if end.port == 0 {
+                    graph.elements[end.element.index()].ports.push(id);
+                } else {
+                    numbered.push((end.element.0, end.port, id));
+                }
+            }
         }
+        numbered.sort_by_key(|&(element, _, _)| element);
+        numbered
     }
-    for i in 1..starts.len() {
-        starts[i] += starts[i - 1];
-    }
-    let mut next = starts.clone();
-    let mut ends = vec![(0, BondId(0)); 2 * graph.bonds.len()];
-    for (id, bond) in graph.bonds.iter().enumerate() {
-        for end in [bond.from, bond.to] {
-            let slot = &mut next[end.element.index()];
-            ends[*slot as usize] = (end.port, BondId(id as u32));
-            *slot += 1;
-        }
-    }
-    (starts, ends)
 }
 
 fn short(path: &str) -> &str {
