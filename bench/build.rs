@@ -2,10 +2,12 @@
 //! generated `Model` libraries (one module each) to `$OUT_DIR/generated.rs`, which
 //! `src/generated.rs` includes. The generated crates' `main.rs` is not needed.
 //!
-//! The 1000- and 10 000-cell chains (0.75 MB and 7 MB of Rust, one straight-line
-//! function per `System` method) are generated only with `BGC_BENCH_BIG_CHAINS=1`,
-//! which sets `cfg(big_chains)`: rustc needs many minutes for them even unoptimised,
-//! and `cargo clippy --workspace` builds this crate.
+//! The 1000- and 10 000-cell chains (0.2 MB and 2.1 MB of Rust, mostly their name
+//! and Jacobian pattern tables; their RHS and Jacobian are loops over the cells) are
+//! generated only with `BGC_BENCH_BIG_CHAINS=1`, which sets `cfg(big_chains)`: rustc
+//! needed many minutes for them (the big release build took 22 min on the loaded
+//! machine before `initial_state` filled its zeros), and `cargo clippy --workspace`
+//! builds this crate.
 
 #[path = "../tests/src/chain.rs"]
 mod chain_text;
