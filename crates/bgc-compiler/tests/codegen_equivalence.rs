@@ -376,7 +376,7 @@ fn method_text(library: &str, name: &str) -> String {
     library[start..end].to_string()
 }
 
-/// The 50-cell chain's RHS and Jacobian are each one loop over its repeated cells
+/// The 200-cell chain's RHS and Jacobian are each one loop over its repeated cells
 /// (the equivalence test below runs it against the interpreter), and the 10-cell
 /// chain, with too few repeats, stays straight-line code.
 #[test]
@@ -390,7 +390,7 @@ fn a_repeated_chain_is_generated_as_a_loop() {
         let lib = krate.files.iter().find(|(p, _)| p.ends_with("lib.rs"));
         lib.unwrap().1.clone()
     };
-    let big = library(&driven_chain_of(50));
+    let big = library(&driven_chain_of(200));
     for name in ["rhs", "jacobian"] {
         let text = method_text(&big, name);
         assert_eq!(text.matches("for lj in 0..").count(), 1, "{name}:\n{text}");
@@ -450,8 +450,8 @@ fn generated_crates_match_the_interpreter() {
             ],
         ),
         (
-            "driven_chain_50",
-            driven_chain_of(50),
+            "driven_chain_200",
+            driven_chain_of(200),
             vec![
                 Run::new("dopri5", 1.0, Some(0.05)),
                 Run::new("radau5", 1.0, None),

@@ -14,9 +14,11 @@ use crate::interp::program::{Instr, Lowered, Reg, RegKind};
 
 /// A run needs this many blocks …
 const MIN_BLOCKS: usize = 8;
-/// … and this many lines in all: below that a loop saves little and costs its
-/// overhead, and small models keep their code.
-const MIN_LINES: usize = 64;
+/// … and this many lines in all, about 20 KB of machine code: straight-line code
+/// that fits the instruction cache ran as fast as the hand-written loop (chain_100,
+/// 650 lines: 1235 instructions per RHS straight, 1429 as a loop, hand 1225), so
+/// only longer runs loop, and small models keep their code.
+const MIN_LINES: usize = 1024;
 /// The longest block (in lines) looked for.
 const MAX_PERIOD: usize = 64;
 
