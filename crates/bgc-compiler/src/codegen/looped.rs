@@ -68,12 +68,16 @@ impl Printer<'_> {
                 let (_, first) = self.expr_named(code[i], &name);
                 let skip = operands(code[i]).into_iter().flatten().count();
                 let (_, second) = self.expr_named(code[j], &|k, r| name(k + skip, r));
-                let (slot, stride) = run.index[q].expect("a pair has a slot");
+                // Every iteration stores its pair into block 0's two slots: the
+                // stores only seed SLP's `divpd` and are never read, and a slot per
+                // block was a stream of 8 bytes a cell to memory (callgrind, whole
+                // chain_1000 run: 48.95 -> 48.62 M instructions, still one `divpd`).
+                let (slot, _) = run.index[q].expect("a pair has a slot");
                 vec![
                     format!("let lv{q}_0 = {first};"),
                     format!("let lv{q}_1 = {second};"),
-                    format!("self.pairs[{}] = lv{q}_0;", index(slot, stride)),
-                    format!("self.pairs[{}] = lv{q}_1;", index(slot + 1, stride)),
+                    format!("self.pairs[{slot}] = lv{q}_0;"),
+                    format!("self.pairs[{}] = lv{q}_1;", slot + 1),
                 ]
             }
             Line::Store(k) => {
