@@ -95,6 +95,10 @@ pub(super) fn derive_binary(
             let r = dag.mul(a, db);
             dag.add(l, r)
         }
+        // A divisor that does not vary: with plain operands a/b is the node being
+        // differentiated (it exists) and not a constant, so the general rule's
+        // (a/b)·0 folds to zero and da - 0 to da: only the last division is new.
+        BinOp::Div if dag.is_const(db, 0.0) && plain(dag, a) && plain(dag, b) => dag.div(da, b),
         BinOp::Div => {
             // (da - (a/b)·db) / b
             let q = dag.div(a, b);
@@ -133,6 +137,11 @@ pub(super) fn derive_binary(
         | BinOp::And
         | BinOp::Or => dag.zero(),
     }
+}
+
+/// Neither a constant nor a negation: `Dag::binary` interns such operands as given.
+pub(super) fn plain(dag: &Dag, id: NodeId) -> bool {
+    !matches!(dag.node(id), Node::Const(_) | Node::Unary(UnOp::Neg, _))
 }
 
 /// f'(a) for a one-argument function; `value` is the node f(a) itself.

@@ -3,8 +3,8 @@
 //! (structurally), and each variable's partial derivative by a state is made once, so
 //! chain-like models cost time linear in their size.
 
-use super::dag::{Dag, children, push_children};
-use super::derive::{derive_binary, derive_call1, derive_call2};
+use super::dag::{Dag, FastMap, children, push_children};
+use super::derive::{derive_binary, derive_call1, derive_call2, plain};
 use super::memo::{DenseMemo, Memo};
 use crate::ode::{BinOp, JacEntry, Node, NodeId, UnOp};
 
@@ -39,6 +39,7 @@ pub fn jacobian(
         partials: vec![None; reads.states.len()],
         reads,
         memo: DenseMemo::with_capacity(dag.nodes.len()),
+        rules: FastMap::default(),
         masks,
         zero,
     };
@@ -156,7 +157,33 @@ struct Chain<'a> {
     /// where the node is reached from, so a variable's definition differentiated for
     /// the expression that reads it shares the expression's pass.
     memo: DenseMemo,
+    /// [`Chain::binary`]'s remembered rules.
+    rules: FastMap<(u8, u32, u32), NodeId>,
     zero: NodeId,
+}
+
+/// The inputs `derive_binary` reads for a product or a quotient whose rule ignores
+/// some, as a tag (which case) and two node ids; `None` where it reads all four (or
+/// makes one node only, no dearer than a lookup here).
+fn rule_key(
+    dag: &Dag,
+    op: BinOp,
+    (a, b): (NodeId, NodeId),
+    da: NodeId,
+    db: NodeId,
+) -> Option<(u8, u32, u32)> {
+    // The same case tests as `derive_binary`, in its order.
+    match op {
+        // a·db (plus the zero da when that is a constant).
+        BinOp::Mul if dag.is_const(da, 0.0) && dag.constant(b).is_none() => Some((0, a.0, db.0)),
+        // da·b (plus the zero db).
+        BinOp::Mul if dag.is_const(db, 0.0) && dag.constant(a).is_none() => Some((1, b.0, da.0)),
+        // da / b.
+        BinOp::Div if dag.is_const(db, 0.0) && plain(dag, a) && plain(dag, b) => {
+            Some((2, b.0, da.0))
+        }
+        _ => None,
+    }
 }
 
 impl Chain<'_> {
@@ -203,7 +230,7 @@ impl Chain<'_> {
             Node::Binary(op, a, b) => {
                 let da = self.partial(dag, a, col, bit);
                 let db = self.partial(dag, b, col, bit);
-                derive_binary(dag, op, a, b, da, db)
+                self.binary(dag, (op, a, b), da, db)
             }
             Node::Call1(f, a) => {
                 let da = self.partial(dag, a, col, bit);
@@ -228,6 +255,30 @@ impl Chain<'_> {
             Node::State(_) | Node::Var(_) => unreachable!("leaves are handled by partial"),
         };
         self.memo.insert(root, d);
+        d
+    }
+
+    /// `derive_binary`, remembered by the operands its rule actually reads where it
+    /// ignores some ([`rule_key`]): each cell of a chain differentiates its own
+    /// `c·v` or `p/m`, but by the same partials of the same parameters, so the
+    /// result is found here instead of rebuilt through several interned nodes. The
+    /// rule only reads the DAG, which only grows, so a remembered result is exactly
+    /// what the rule would make again (no node is skipped that it would create).
+    fn binary(
+        &mut self,
+        dag: &mut Dag,
+        (op, a, b): (BinOp, NodeId, NodeId),
+        da: NodeId,
+        db: NodeId,
+    ) -> NodeId {
+        let Some(key) = rule_key(dag, op, (a, b), da, db) else {
+            return derive_binary(dag, op, a, b, da, db);
+        };
+        if let Some(&d) = self.rules.get(&key) {
+            return d;
+        }
+        let d = derive_binary(dag, op, a, b, da, db);
+        self.rules.insert(key, d);
         d
     }
 
