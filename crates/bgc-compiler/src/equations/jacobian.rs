@@ -162,9 +162,9 @@ struct Chain<'a> {
     zero: NodeId,
 }
 
-/// The inputs `derive_binary` reads for a product or a quotient whose rule ignores
-/// some, as a tag (which case) and two node ids; `None` where it reads all four (or
-/// makes one node only, no dearer than a lookup here).
+/// The inputs `derive_binary` reads for a sum or a difference (the two partials), or
+/// for a product or a quotient whose rule ignores some, as a tag (which case) and two
+/// node ids; `None` where the rule reads all four operands.
 fn rule_key(
     dag: &Dag,
     op: BinOp,
@@ -182,6 +182,10 @@ fn rule_key(
         BinOp::Div if dag.is_const(db, 0.0) && plain(dag, a) && plain(dag, b) => {
             Some((2, b.0, da.0))
         }
+        // da ± db: one node, but often through a fold (a zero term, a negation) that
+        // costs more than this lookup; chains repeat the same pairs cell after cell.
+        BinOp::Add => Some((3, da.0, db.0)),
+        BinOp::Sub => Some((4, da.0, db.0)),
         _ => None,
     }
 }
