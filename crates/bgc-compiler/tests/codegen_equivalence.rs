@@ -397,7 +397,11 @@ fn a_repeated_chain_is_generated_as_a_loop() {
         assert!(text.lines().count() < 120, "{name}:\n{text}");
     }
     let rhs = method_text(&big, "rhs");
-    assert!(rhs.contains("blocks of 13 lines"), "{rhs}");
+    // One cell an iteration (7 lines, divisions unpaired), so LLVM's loop vectorizer
+    // runs two cells at a time; its stores skip the odd view, which would need a
+    // run-time overlap check: only the straight-line cell before and after it use it.
+    assert!(rhs.contains("blocks of 7 lines"), "{rhs}");
+    assert_eq!(rhs.matches("dx_odd[").count(), 2, "{rhs}");
     let small = library(&driven_chain());
     assert!(!small.contains("for lj in"), "{small}");
 }

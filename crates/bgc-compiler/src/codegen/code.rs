@@ -68,14 +68,13 @@ impl Printer<'_> {
     /// keep their order (blocks have state and report the first failure).
     pub fn stream(&mut self, code: &[Instr], out: &str, results: &[Reg]) {
         let split = splits(results);
-        let Some((lines, arms)) = layout(self.lowered, code, results) else {
+        let Some((lines, arms, runs)) = layout(self.lowered, code, results) else {
             self.code(code, false);
             for (k, &r) in results.iter().enumerate() {
                 self.store(out, k, r, split);
             }
             return;
         };
-        let runs = repeat::find(self.lowered, code, &lines, &arms, results, split);
         let mut runs = runs.iter().peekable();
         let mut slot = 0;
         let mut n = 0;
@@ -269,11 +268,15 @@ pub fn splits(results: &[Reg]) -> bool {
 }
 
 /// The lines of a program without Newton blocks (`None` for one with them, printed
-/// in the lowering's order) and its select arms. Small programs keep the lowering's
-/// order: with SLP free to pack them it measured faster (bicycle ~1.14x of hand,
-/// ~1.21x in demand order); large ones, whose stores are split, print in demand
-/// order with their divisions paired ([`plan`]).
-fn layout(lowered: &Lowered, code: &[Instr], results: &[Reg]) -> Option<(Vec<Line>, Arms)> {
+/// in the lowering's order), its select arms and the runs of lines printed as loops.
+/// Small programs keep the lowering's order: with SLP free to pack them it measured
+/// faster (bicycle ~1.14x of hand, ~1.21x in demand order); large ones, whose stores
+/// are split, print in demand order with their divisions paired ([`plan`]) — unless
+/// unpaired they repeat enough to loop: a pair ties two cells into one iteration,
+/// where a loop of one cell is one LLVM's loop vectorizer runs two cells at a time,
+/// as it does the hand-written chain (callgrind, chain_1000 RHS: 13,539 instructions
+/// paired, 11,558 unpaired; hand 11,573).
+fn layout(lowered: &Lowered, code: &[Instr], results: &[Reg]) -> Option<Layout> {
     if code.iter().any(|i| matches!(i, Instr::Newton { .. })) {
         return None;
     }
@@ -289,13 +292,25 @@ fn layout(lowered: &Lowered, code: &[Instr], results: &[Reg]) -> Option<(Vec<Lin
             .collect()
     };
     let skip: Vec<bool> = arms.owner.iter().map(Option::is_some).collect();
+    let find = |lines: &[Line]| repeat::find(lowered, code, lines, &arms, results, split);
+    if split {
+        let lines = plan(code, &order, &skip, n_regs, false);
+        let runs = find(&lines);
+        if !runs.is_empty() {
+            return Some((lines, arms, runs));
+        }
+    }
     let lines = plan(code, &order, &skip, n_regs, split);
-    Some((lines, arms))
+    let runs = find(&lines);
+    Some((lines, arms, runs))
 }
+
+/// A program's lines, select arms and loops ([`layout`]).
+type Layout = (Vec<Line>, Arms, Vec<repeat::Run>);
 
 /// The number of `pairs` slots a program's printed divisions use.
 pub fn pair_slots(lowered: &Lowered, code: &[Instr], results: &[Reg]) -> usize {
-    layout(lowered, code, results).map_or(0, |(lines, _)| {
+    layout(lowered, code, results).map_or(0, |(lines, _, _)| {
         2 * lines.iter().filter(|l| matches!(l, Line::Pair(..))).count()
     })
 }

@@ -80,11 +80,15 @@ impl Printer<'_> {
                     format!("self.pairs[{}] = lv{q}_1;", slot + 1),
                 ]
             }
-            Line::Store(k) => {
+            Line::Store(_) => {
                 let (k0, stride) = run.index[q].expect("a store has an index");
                 let value = self.operand(ops[0], id);
                 let at = index(k0, stride);
-                vec![store_text(out, &at, k % 2 == 1, &value, split)]
+                // Not through the odd view: that pointer is opaque to LLVM, so the
+                // loop vectorizer would need a run-time overlap check against it
+                // (chain_1000 RHS 17,040 instructions with it, 11,558 without).
+                // Inside a loop the stores do not seed SLP's cross-cell packing.
+                vec![store_text(out, &at, false, &value, split)]
             }
         }
     }
