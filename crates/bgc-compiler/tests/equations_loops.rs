@@ -203,3 +203,57 @@ fn relations_become_time_events_zero_crossings_or_direct_comparisons() {
         );
     }
 }
+
+/// A damper whose law `f = e + e³/g` has no inverse, driven by a mass: its effort e is
+/// found by Newton from e + e³/g = p, and the Jacobian is still symbolic by implicit
+/// differentiation: ṗ = F − e, so dṗ/dp = −de/dp = −1/(1 + 3e²/g).
+#[test]
+fn a_newton_variable_has_a_symbolic_jacobian_by_implicit_differentiation() {
+    let (sys, _) = compile(
+        "model CubicDrag {
+            param force = 3; param g = 2;
+            Se push (e = force); 1 j; I mass (m = 1); R drag { f = e + e^3/g };
+            push -> j; j -> mass; j -> drag;
+            output e = drag.e;
+        }",
+    );
+    assert!(sys.steps.iter().any(|s| matches!(s, Step::Newton { .. })));
+    let jac = sys.jacobian.as_ref().expect("a symbolic Jacobian");
+    assert_eq!(jac.len(), 1);
+    let mut rng = fastrand::Rng::with_seed(31);
+    for _ in 0..20 {
+        let pt = random_point(&mut rng, &sys, &[("force", -5.0, 5.0), ("g", 0.5, 4.0)]);
+        let e = evaluate(&sys, 0.0, &pt.x, &pt.p, &[]).outputs[output(&sys, "e")];
+        let g = pt.param(&sys, "g");
+        let exact = -1.0 / (1.0 + 3.0 * e * e / g);
+        assert_close(eval_node(&sys, jac[0].value, &pt, &[]), exact, "dṗ/dp");
+        check_jacobian(&sys, &pt, &[]);
+    }
+}
+
+/// Two inertias on one axle, `right` with the law f = φ(p) = p + p³ + sin p and no
+/// inverse: w = right.p solves φ(w) = p_left by Newton and ṗ_left = φ'/(1 + φ') (unit
+/// force). Differentiating through w (dw/dp = 1/φ'): dṗ/dp = φ''/((1 + φ')²·φ'),
+/// with φ' = 1 + 3w² + cos w and φ'' = 6w − sin w.
+#[test]
+fn a_dependent_inertia_without_inverse_has_the_implicit_jacobian() {
+    let (sys, _) = compile(
+        "model Axle {
+            Se push (e = 1); 1 axle; I left (m = 1); I right { f = p + p^3 + sin(p) };
+            push -> axle; axle -> left; axle -> right;
+            output w = right.p;
+        }",
+    );
+    let jac = sys.jacobian.as_ref().expect("a symbolic Jacobian");
+    assert_eq!(jac.len(), 1);
+    let mut rng = fastrand::Rng::with_seed(37);
+    for _ in 0..20 {
+        let pt = random_point(&mut rng, &sys, &[]);
+        let w = evaluate(&sys, 0.0, &pt.x, &pt.p, &[]).outputs[output(&sys, "w")];
+        let slope = 1.0 + 3.0 * w * w + w.cos();
+        let curvature = 6.0 * w - w.sin();
+        let exact = curvature / ((1.0 + slope).powi(2) * slope);
+        assert_close(eval_node(&sys, jac[0].value, &pt, &[]), exact, "dṗ/dp");
+        check_jacobian(&sys, &pt, &[]);
+    }
+}

@@ -10,7 +10,7 @@ use super::constants::lower_constant;
 use super::context::{Ctx, Def, StateRef};
 use super::dag::{Dag, FastMap, children};
 use super::events;
-use super::jacobian::jacobian;
+use super::jacobian::{VarDef, jacobian};
 use super::loops::{Block, NewtonBlock};
 use super::memo::OnePassMemo;
 use super::rebuild::rebuild;
@@ -73,7 +73,7 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block], deps: &Deps) -> ode::System
     // copies megabytes that are no longer in cache.
     let most = most_vars(ctx, blocks, &uses);
     let mut vars: Vec<ode::VarInfo> = Vec::with_capacity(most);
-    let mut defs: Vec<Option<NodeId>> = Vec::with_capacity(most);
+    let mut defs: Vec<VarDef> = Vec::with_capacity(most);
     let mut steps = Vec::with_capacity(most);
     let new_var = |vars: &mut Vec<ode::VarInfo>, out: &mut Dag, name: String| {
         vars.push(ode::VarInfo { name });
@@ -100,7 +100,7 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block], deps: &Deps) -> ode::System
                 } else {
                     let (k, node) = new_var(&mut vars, &mut out, ctx.name(*u));
                     steps.push(ode::Step::Assign { var: k, value });
-                    defs.push(Some(value));
+                    defs.push(VarDef::Explicit(value));
                     value_of[*u as usize] = Some(node);
                 }
             }
@@ -111,20 +111,32 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block], deps: &Deps) -> ode::System
                     jacobian,
                 } = &**newton;
                 let mut newton_vars = Vec::new();
+                let mut var_node = None;
                 for &t in tears {
                     let (k, node) = new_var(&mut vars, &mut out, ctx.name(t));
-                    defs.push(None);
+                    defs.push(VarDef::Coupled);
                     newton_vars.push(k);
+                    var_node = Some(node);
                     value_of[t as usize] = Some(node);
                 }
-                let residuals = residuals
+                let residuals: Vec<NodeId> = residuals
                     .iter()
                     .map(|&r| translate(&ctx.dag, &mut out, r, &value_of, &mut memo))
                     .collect();
-                let jacobian = jacobian
+                let jacobian: Vec<NodeId> = jacobian
                     .iter()
                     .map(|&j| translate(&ctx.dag, &mut out, j, &value_of, &mut memo))
                     .collect();
+                // One unknown: its partials by the states follow from the residual by
+                // the implicit function theorem, symbolically (`jacobian::VarDef`).
+                if let ([residual], [slope], Some(var)) = (&residuals[..], &jacobian[..], var_node)
+                {
+                    *defs.last_mut().expect("a tear was pushed") = VarDef::Implicit {
+                        var,
+                        residual: *residual,
+                        slope: *slope,
+                    };
+                }
                 steps.push(ode::Step::Newton {
                     vars: newton_vars,
                     residuals,

@@ -8,21 +8,48 @@ use super::derive::{derive_binary, derive_call1, derive_call2, plain};
 use super::memo::{DenseMemo, Memo};
 use crate::ode::{BinOp, JacEntry, Node, NodeId, UnOp};
 
-/// `defs[k]` is the value of algebraic variable k (`None` for Newton variables, whose
-/// presence means no symbolic Jacobian: the runtime then differences numerically).
-pub fn jacobian(
-    dag: &mut Dag,
-    defs: &[Option<NodeId>],
-    derivatives: &[NodeId],
-) -> Option<Vec<JacEntry>> {
-    let defs: Vec<NodeId> = defs.iter().copied().collect::<Option<Vec<_>>>()?;
+/// How algebraic variable k is computed, as far as its partial derivatives go.
+#[derive(Clone, Copy, Debug)]
+pub enum VarDef {
+    /// `var = value`: the chain rule through `value`.
+    Explicit(NodeId),
+    /// The one unknown `var` of a scalar Newton block, `residual(var, …) = 0`, and
+    /// `slope` = d residual / d var: by the implicit function theorem,
+    /// d var / d x = −(∂ residual / ∂ x) / slope, the residual differentiated with
+    /// `var` held fixed.
+    Implicit {
+        var: NodeId,
+        residual: NodeId,
+        slope: NodeId,
+    },
+    /// One of the unknowns of a Newton block of two or more: their partials need a
+    /// linear solve with the block's Jacobian at run time, which the expression DAG
+    /// cannot say, so the model has no symbolic Jacobian and the runtime differences
+    /// numerically.
+    Coupled,
+}
+
+/// The Jacobian entries, or `None` when a variable is [`VarDef::Coupled`].
+pub fn jacobian(dag: &mut Dag, defs: &[VarDef], derivatives: &[NodeId]) -> Option<Vec<JacEntry>> {
+    if defs.iter().any(|d| matches!(d, VarDef::Coupled)) {
+        return None;
+    }
     let mut stamp = vec![u32::MAX; dag.nodes.len()];
     let mut reads = Reads::with_capacity(defs.len());
     let mut scratch = Vec::new();
     let mut stack = Vec::new();
-    for (k, &def) in defs.iter().enumerate() {
+    for (k, def) in defs.iter().enumerate() {
+        let root = match *def {
+            VarDef::Explicit(value) => value,
+            VarDef::Implicit { var, residual, .. } => {
+                // The residual reads the variable itself, whose states are these.
+                stamp[var.index()] = k as u32;
+                residual
+            }
+            VarDef::Coupled => unreachable!("no Jacobian with coupled Newton variables"),
+        };
         let pass = (k as u32, &mut stamp[..], &mut stack);
-        states_read(dag, def, pass, &reads, &mut scratch);
+        states_read(dag, root, pass, &reads, &mut scratch);
         reads.push(&scratch);
     }
     // Each row's columns first, so the entries are allocated once, not by doubling.
@@ -35,7 +62,7 @@ pub fn jacobian(
     let masks = state_masks(dag, &reads);
     let zero = dag.zero();
     let mut chain = Chain {
-        defs: &defs,
+        defs,
         partials: vec![None; reads.states.len()],
         reads,
         memo: DenseMemo::with_capacity(dag.nodes.len()),
@@ -147,7 +174,7 @@ fn state_masks(dag: &Dag, reads: &Reads) -> Vec<u64> {
 /// leaves, the state masks and the memo handled in place (no closure, no shared
 /// borrow), since the Jacobian differentiates tens of thousands of times.
 struct Chain<'a> {
-    defs: &'a [NodeId],
+    defs: &'a [VarDef],
     reads: Reads,
     /// d variable / d state, laid out as `reads.states`.
     partials: Vec<Option<NodeId>>,
@@ -295,8 +322,37 @@ impl Chain<'_> {
         if let Some(d) = self.partials[slot] {
             return d;
         }
-        let d = self.partial(dag, self.defs[k as usize], col, bit);
+        let d = match self.defs[k as usize] {
+            VarDef::Explicit(value) => self.partial(dag, value, col, bit),
+            VarDef::Implicit {
+                residual, slope, ..
+            } => self.implicit(dag, slot, residual, slope, (col, bit)),
+            VarDef::Coupled => unreachable!("no Jacobian with coupled Newton variables"),
+        };
         self.partials[slot] = Some(d);
         d
+    }
+
+    /// d var / d state `col` of a [`VarDef::Implicit`] variable (partial `slot`):
+    /// −(∂ residual / ∂ col) / slope, the residual walked while the variable's own
+    /// partial reads as 0.
+    fn implicit(
+        &mut self,
+        dag: &mut Dag,
+        slot: usize,
+        residual: NodeId,
+        slope: NodeId,
+        (col, bit): (u32, u64),
+    ) -> NodeId {
+        self.partials[slot] = Some(self.zero);
+        let explicit = self.partial(dag, residual, col, bit);
+        // Nodes met on that walk that read the variable were memoized with its partial
+        // as 0: forget the pass (the memo is a cache; the results do not change).
+        self.memo.next_pass();
+        if dag.is_const(explicit, 0.0) {
+            return self.zero;
+        }
+        let ratio = dag.div(explicit, slope);
+        dag.neg(ratio)
     }
 }
