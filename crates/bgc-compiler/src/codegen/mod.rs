@@ -10,7 +10,7 @@ mod code;
 mod crate_files;
 mod emit;
 mod format;
-mod lazy;
+pub(crate) mod lazy;
 mod looped;
 pub mod mangle;
 mod order;

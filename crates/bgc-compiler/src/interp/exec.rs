@@ -15,111 +15,146 @@ fn truth(b: bool) -> f64 {
     if b { 1.0 } else { 0.0 }
 }
 
+/// The scalar steps' arms, shared by the run loop and the arm loop: `$step` is a
+/// scalar step, `$x` the previous value, `$r` the registers; the value is the step's.
+macro_rules! scalar {
+    ($step:expr, $x:ident, $r:ident, { $($other:tt)* }) => {
+        match $step {
+            $($other)*
+            Step::Copy { d, a } => put($r, d, $r.get(a)),
+            Step::Neg { d, a } => put($r, d, -$r.get(a)),
+            Step::Not { d, a } => put($r, d, truth($r.get(a) == 0.0)),
+            Step::Add { d, a, b } => put($r, d, $r.get(a) + $r.get(b)),
+            Step::Sub { d, a, b } => put($r, d, $r.get(a) - $r.get(b)),
+            Step::Mul { d, a, b } => put($r, d, $r.get(a) * $r.get(b)),
+            Step::Div { d, a, b } => put($r, d, $r.get(a) / $r.get(b)),
+            Step::Pow { d, a, b } => put($r, d, $r.get(a).powf($r.get(b))),
+            Step::Square { d, a } => put($r, d, $r.get(a) * $r.get(a)),
+            Step::MulAdd { d, a, b, c } => put($r, d, $r.get(a) * $r.get(b) + $r.get(c)),
+            Step::MulSub { d, a, b, c } => put($r, d, $r.get(a) * $r.get(b) - $r.get(c)),
+            Step::NegMulAdd { d, a, b, c } => put($r, d, $r.get(c) - $r.get(a) * $r.get(b)),
+            Step::Lt { d, a, b } => put($r, d, truth($r.get(a) < $r.get(b))),
+            Step::Le { d, a, b } => put($r, d, truth($r.get(a) <= $r.get(b))),
+            Step::Gt { d, a, b } => put($r, d, truth($r.get(a) > $r.get(b))),
+            Step::Ge { d, a, b } => put($r, d, truth($r.get(a) >= $r.get(b))),
+            Step::Eq { d, a, b } => put($r, d, truth($r.get(a) == $r.get(b))),
+            Step::Ne { d, a, b } => put($r, d, truth($r.get(a) != $r.get(b))),
+            Step::And { d, a, b } => put($r, d, truth($r.get(a) != 0.0 && $r.get(b) != 0.0)),
+            Step::Or { d, a, b } => put($r, d, truth($r.get(a) != 0.0 || $r.get(b) != 0.0)),
+            Step::Sqrt { d, a } => put($r, d, $r.get(a).sqrt()),
+            Step::Call1 { f, d, a } => put($r, d, call1(f, $r.get(a))),
+            Step::Call2 { f, d, a, b } => put($r, d, call2(f, $r.get(a), $r.get(b))),
+            Step::Select { d, c, a, b } => put(
+                $r,
+                d,
+                if $r.get(c) != 0.0 {
+                    $r.get(a)
+                } else {
+                    $r.get(b)
+                },
+            ),
+            Step::NegX { d } => put($r, d, -$x),
+            Step::SquareX { d } => put($r, d, $x * $x),
+            Step::SqrtX { d } => put($r, d, $x.sqrt()),
+            Step::Call1X { f, d } => put($r, d, call1(f, $x)),
+            Step::AddXR { d, b } => put($r, d, $x + $r.get(b)),
+            Step::AddRX { d, a } => put($r, d, $r.get(a) + $x),
+            Step::SubXR { d, b } => put($r, d, $x - $r.get(b)),
+            Step::SubRX { d, a } => put($r, d, $r.get(a) - $x),
+            Step::MulXR { d, b } => put($r, d, $x * $r.get(b)),
+            Step::MulRX { d, a } => put($r, d, $r.get(a) * $x),
+            Step::DivXR { d, b } => put($r, d, $x / $r.get(b)),
+            Step::DivRX { d, a } => put($r, d, $r.get(a) / $x),
+            Step::MulAddXRR { d, b, c } => put($r, d, $x * $r.get(b) + $r.get(c)),
+            Step::MulAddRXR { d, a, c } => put($r, d, $r.get(a) * $x + $r.get(c)),
+            Step::MulAddRRX { d, a, b } => put($r, d, $r.get(a) * $r.get(b) + $x),
+            Step::MulSubXRR { d, b, c } => put($r, d, $x * $r.get(b) - $r.get(c)),
+            Step::MulSubRXR { d, a, c } => put($r, d, $r.get(a) * $x - $r.get(c)),
+            Step::MulSubRRX { d, a, b } => put($r, d, $r.get(a) * $r.get(b) - $x),
+            Step::NegMulAddXRR { d, b, c } => put($r, d, $r.get(c) - $x * $r.get(b)),
+            Step::NegMulAddRXR { d, a, c } => put($r, d, $r.get(c) - $r.get(a) * $x),
+            Step::NegMulAddRRX { d, a, b } => put($r, d, $x - $r.get(a) * $r.get(b)),
+            Step::SelectX { d, a, b } => put($r, d, if $x != 0.0 { $r.get(a) } else { $r.get(b) }),
+        }
+    };
+}
+
+/// What Newton steps read besides the registers: the blocks, their work space, and
+/// the first failure since it was last taken. Owned by the program, so a call passes
+/// one pointer and builds nothing.
+pub(super) struct Solver {
+    pub blocks: Vec<Block>,
+    pub work: Vec<NewtonWork>,
+    pub failure: Failure,
+}
+
 /// Run `plan`, solving Newton blocks in place. A failed block leaves NaN in its
 /// variables (so the runtime's non-finite check stops the run) and is recorded in
-/// `failure` if nothing failed before. Inlined into each caller so that the hot loop
-/// is laid out with the call's own loads and stores (out of line it took ~10 more
+/// `solver.failure` if nothing failed before. Inlined into each caller so that the hot
+/// loop is laid out with the call's own loads and stores (out of line it took ~10 more
 /// instructions per call on the quarter car).
 #[inline(always)]
-pub(super) fn run<R: Regs + ?Sized>(
-    plan: &Plan,
-    r: &mut R,
-    blocks: &[Block],
-    work: &mut [NewtonWork],
-    failure: &mut Failure,
-) {
+pub(super) fn run<R: Regs + ?Sized>(plan: &Plan, r: &mut R, solver: &mut Solver) {
     // One flat match over every kind of step, so that dispatch is a single jump
     // table. `x` is the value of the previous scalar step (see `interp::step`).
-    // Ranges and Newton blocks are handled out of line, with what only they need
-    // behind one pointer: fewer values live across the loop, none reloaded per step.
-    let mut rest = Rest {
-        ranges: &plan.ranges,
-        blocks,
-        work,
-        failure,
-    };
+    // Ranges and Newton blocks are handled out of line.
     let mut x = 0.0;
     for step in &plan.steps {
-        x = match *step {
+        x = scalar!(*step, x, r, {
             Step::Range(i) => {
-                rest.range(i, r.slice());
+                range_of(plan, i, r.slice());
+                continue;
+            }
+            Step::Arm(i) => {
+                arm_of(plan, i, r);
                 continue;
             }
             Step::Newton(block) => {
-                rest.newton(block, r.slice());
+                solver.newton(block, r.slice());
                 continue;
             }
-            Step::Copy { d, a } => put(r, d, r.get(a)),
-            Step::Neg { d, a } => put(r, d, -r.get(a)),
-            Step::Not { d, a } => put(r, d, truth(r.get(a) == 0.0)),
-            Step::Add { d, a, b } => put(r, d, r.get(a) + r.get(b)),
-            Step::Sub { d, a, b } => put(r, d, r.get(a) - r.get(b)),
-            Step::Mul { d, a, b } => put(r, d, r.get(a) * r.get(b)),
-            Step::Div { d, a, b } => put(r, d, r.get(a) / r.get(b)),
-            Step::Pow { d, a, b } => put(r, d, r.get(a).powf(r.get(b))),
-            Step::Square { d, a } => put(r, d, r.get(a) * r.get(a)),
-            Step::MulAdd { d, a, b, c } => put(r, d, r.get(a) * r.get(b) + r.get(c)),
-            Step::MulSub { d, a, b, c } => put(r, d, r.get(a) * r.get(b) - r.get(c)),
-            Step::NegMulAdd { d, a, b, c } => put(r, d, r.get(c) - r.get(a) * r.get(b)),
-            Step::Lt { d, a, b } => put(r, d, truth(r.get(a) < r.get(b))),
-            Step::Le { d, a, b } => put(r, d, truth(r.get(a) <= r.get(b))),
-            Step::Gt { d, a, b } => put(r, d, truth(r.get(a) > r.get(b))),
-            Step::Ge { d, a, b } => put(r, d, truth(r.get(a) >= r.get(b))),
-            Step::Eq { d, a, b } => put(r, d, truth(r.get(a) == r.get(b))),
-            Step::Ne { d, a, b } => put(r, d, truth(r.get(a) != r.get(b))),
-            Step::And { d, a, b } => put(r, d, truth(r.get(a) != 0.0 && r.get(b) != 0.0)),
-            Step::Or { d, a, b } => put(r, d, truth(r.get(a) != 0.0 || r.get(b) != 0.0)),
-            Step::Sqrt { d, a } => put(r, d, r.get(a).sqrt()),
-            Step::Call1 { f, d, a } => put(r, d, call1(f, r.get(a))),
-            Step::Call2 { f, d, a, b } => put(r, d, call2(f, r.get(a), r.get(b))),
-            Step::Select { d, c, a, b } => {
-                put(r, d, if r.get(c) != 0.0 { r.get(a) } else { r.get(b) })
-            }
-            Step::NegX { d } => put(r, d, -x),
-            Step::SquareX { d } => put(r, d, x * x),
-            Step::SqrtX { d } => put(r, d, x.sqrt()),
-            Step::Call1X { f, d } => put(r, d, call1(f, x)),
-            Step::AddXR { d, b } => put(r, d, x + r.get(b)),
-            Step::AddRX { d, a } => put(r, d, r.get(a) + x),
-            Step::SubXR { d, b } => put(r, d, x - r.get(b)),
-            Step::SubRX { d, a } => put(r, d, r.get(a) - x),
-            Step::MulXR { d, b } => put(r, d, x * r.get(b)),
-            Step::MulRX { d, a } => put(r, d, r.get(a) * x),
-            Step::DivXR { d, b } => put(r, d, x / r.get(b)),
-            Step::DivRX { d, a } => put(r, d, r.get(a) / x),
-            Step::MulAddXRR { d, b, c } => put(r, d, x * r.get(b) + r.get(c)),
-            Step::MulAddRXR { d, a, c } => put(r, d, r.get(a) * x + r.get(c)),
-            Step::MulAddRRX { d, a, b } => put(r, d, r.get(a) * r.get(b) + x),
-            Step::MulSubXRR { d, b, c } => put(r, d, x * r.get(b) - r.get(c)),
-            Step::MulSubRXR { d, a, c } => put(r, d, r.get(a) * x - r.get(c)),
-            Step::MulSubRRX { d, a, b } => put(r, d, r.get(a) * r.get(b) - x),
-            Step::NegMulAddXRR { d, b, c } => put(r, d, r.get(c) - x * r.get(b)),
-            Step::NegMulAddRXR { d, a, c } => put(r, d, r.get(c) - r.get(a) * x),
-            Step::NegMulAddRRX { d, a, b } => put(r, d, x - r.get(a) * r.get(b)),
-            Step::SelectX { d, a, b } => put(r, d, if x != 0.0 { r.get(a) } else { r.get(b) }),
-        };
+        });
     }
 }
 
-/// What ranges and Newton steps read besides the registers.
-struct Rest<'a> {
-    ranges: &'a [Range],
-    blocks: &'a [Block],
-    work: &'a mut [NewtonWork],
-    failure: &'a mut Failure,
-}
-
-impl Rest<'_> {
-    #[inline(never)]
-    fn range(&mut self, i: u32, r: &mut [f64]) {
-        range(&self.ranges[i as usize], r);
-    }
-
+impl Solver {
     #[cold]
     #[inline(never)]
     fn newton(&mut self, block: u32, r: &mut [f64]) {
-        newton(&self.blocks[block as usize], r, self.work, self.failure);
+        newton(
+            &self.blocks[block as usize],
+            r,
+            &mut self.work,
+            &mut self.failure,
+        );
     }
+}
+
+/// The taken arm of `plan.arms[i]`, out of line: a branch in the loop above would
+/// cost every step of every program an instruction (measured), a call costs only
+/// the programs with such arms.
+#[inline(never)]
+fn arm_of<R: Regs + ?Sized>(plan: &Plan, i: u32, r: &mut R) {
+    let arm = &plan.arms[i as usize];
+    let code = if r.get(arm.c) != 0.0 {
+        &arm.then_code
+    } else {
+        &arm.else_code
+    };
+    let mut x = 0.0;
+    for step in code {
+        x = scalar!(*step, x, r, {
+            Step::Range(_) | Step::Arm(_) | Step::Newton(_) => {
+                unreachable!("an arm holds scalar steps only")
+            }
+        });
+    }
+}
+
+/// Range `i` of `plan`, out of line.
+#[inline(never)]
+fn range_of(plan: &Plan, i: u32, r: &mut [f64]) {
+    range(&plan.ranges[i as usize], r);
 }
 
 /// Store `v` in register `d` and pass it on as the next step's `x`.
@@ -212,7 +247,7 @@ fn lanes3(g: &Range, r: &mut [f64], f: impl Fn(f64, f64, f64) -> f64) {
 }
 
 /// A range: the common kinds as tight loops, the rest one instruction at a time.
-/// Inlined into [`Rest::range`], its only caller, so a range costs one call.
+/// Inlined into [`range_of`], its only caller, so a range costs one call.
 #[inline(always)]
 fn range(g: &Range, r: &mut [f64]) {
     if g.sliced {

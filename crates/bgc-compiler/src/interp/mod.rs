@@ -19,8 +19,8 @@ use std::collections::HashMap;
 use bgc_runtime::{Crossing, System};
 
 use crate::ode::{self, CmpOp};
-use exec::Failure;
-use newton::NewtonWork;
+use exec::Solver;
+use newton::{NewtonFailure, NewtonWork};
 use plan::{Layout, Plan};
 use program::{Lowered, RegKind};
 use regs::{Buffer, Regs};
@@ -58,7 +58,7 @@ pub struct Program {
     /// The first state register when they are side by side (as lowering makes them).
     state_base: Option<usize>,
     regs: Buffer,
-    work: Vec<NewtonWork>,
+    solver: Solver,
     ops: Vec<CmpOp>,
     pattern: Option<Vec<(u32, u32)>>,
     event_times: Vec<(f64, usize)>,
@@ -82,31 +82,21 @@ impl Program {
                 *slot = v;
             }
         }
-        let mut work: Vec<NewtonWork> = code
-            .newton_sizes
-            .iter()
-            .map(|&n| NewtonWork::new(n))
-            .collect();
-        let mut failure: Failure = None;
+        let mut solver = Solver {
+            blocks: code.blocks.clone(),
+            work: (code.newton_sizes.iter())
+                .map(|&n| NewtonWork::new(n))
+                .collect(),
+            failure: None,
+        };
         for (param, value) in code.params.iter().zip(&overridden) {
             match value {
                 Some(v) => regs[param.reg as usize] = *v,
-                None => exec::run(
-                    &Plan::scalar(&param.code),
-                    &mut regs[..],
-                    &code.blocks,
-                    &mut work,
-                    &mut failure,
-                ),
+                None => exec::run(&Plan::scalar(&param.code), &mut regs[..], &mut solver),
             }
         }
-        exec::run(
-            &Plan::scalar(&code.setup),
-            &mut regs[..],
-            &code.blocks,
-            &mut work,
-            &mut failure,
-        );
+        exec::run(&Plan::scalar(&code.setup), &mut regs[..], &mut solver);
+        solver.failure = None;
         let event_times = (code.event_times.iter().enumerate())
             .filter_map(|(i, r)| r.map(|r| (regs[r as usize], i)))
             .collect();
@@ -167,7 +157,7 @@ impl Program {
             plans,
             state_base,
             regs: Buffer::new(regs),
-            work,
+            solver,
             ops: sys.relations.iter().map(|r| r.op).collect(),
             pattern: sys
                 .jacobian
@@ -222,19 +212,25 @@ impl Program {
             code: &self.code,
             state_base: self.state_base,
             plan,
-            work: &mut self.work,
         };
         // One match on the buffer per call; everything below is monomorphic.
-        let failure = match &mut self.regs {
-            Buffer::Small(r) => call(&mut **r, parts, t, x, out),
-            Buffer::Large(r) => call(&mut r[..], parts, t, x, out),
-        };
-        if let Some((block, why)) = failure {
-            self.last_error = Some(format!(
-                "the algebraic loop in {} {why} at t = {t}",
-                self.block_vars[block as usize]
-            ));
+        let solver = &mut self.solver;
+        match &mut self.regs {
+            Buffer::Small(r) => call(&mut **r, parts, solver, t, x, out),
+            Buffer::Large(r) => call(&mut r[..], parts, solver, t, x, out),
         }
+        if let Some((block, why)) = self.solver.failure.take() {
+            self.record_failure(block, why, t);
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn record_failure(&mut self, block: u32, why: NewtonFailure, t: f64) {
+        self.last_error = Some(format!(
+            "the algebraic loop in {} {why} at t = {t}",
+            self.block_vars[block as usize]
+        ));
     }
 
     fn read(&self, regs: &[program::Reg], out: &mut [f64]) {
@@ -253,12 +249,18 @@ struct Parts<'a> {
     code: &'a Lowered,
     state_base: Option<usize>,
     plan: &'a Plan,
-    work: &'a mut [NewtonWork],
 }
 
 /// Load (t, x) into `r`, run the plan and copy its results to `out`.
 #[inline(always)]
-fn call<R: Regs + ?Sized>(r: &mut R, p: Parts<'_>, t: f64, x: &[f64], out: &mut [f64]) -> Failure {
+fn call<R: Regs + ?Sized>(
+    r: &mut R,
+    p: Parts<'_>,
+    solver: &mut Solver,
+    t: f64,
+    x: &[f64],
+    out: &mut [f64],
+) {
     r.set(p.code.time, t);
     if let Some((block, layout)) = p.plan.states {
         let n = p.code.states.len();
@@ -271,8 +273,7 @@ fn call<R: Regs + ?Sized>(r: &mut R, p: Parts<'_>, t: f64, x: &[f64], out: &mut 
     } else {
         load_states(r, &p, x);
     }
-    let mut failure: Failure = None;
-    exec::run(p.plan, r, &p.code.blocks, p.work, &mut failure);
+    exec::run(p.plan, r, solver);
     match &p.plan.gather {
         Some(regs) => {
             for (o, &reg) in out.iter_mut().zip(regs) {
@@ -290,7 +291,6 @@ fn call<R: Regs + ?Sized>(r: &mut R, p: Parts<'_>, t: f64, x: &[f64], out: &mut 
             }
         }
     }
-    failure
 }
 
 /// `x` into the lowered state registers.
@@ -370,8 +370,12 @@ fn copy_few(dst: &mut [f64], src: &[f64]) {
     for (d, s) in d4.iter_mut().zip(s4) {
         *d = *s;
     }
-    for (d, &v) in d_rest.iter_mut().zip(s_rest) {
-        *d = v;
+    // The last one to three as one move of their exact size, not a loop.
+    match (d_rest, s_rest) {
+        ([d], [s]) => *d = *s,
+        ([d0, d1], [s0, s1]) => (*d0, *d1) = (*s0, *s1),
+        ([d0, d1, d2], [s0, s1, s2]) => (*d0, *d1, *d2) = (*s0, *s1, *s2),
+        _ => {}
     }
 }
 
@@ -455,7 +459,7 @@ impl System for Program {
     }
 
     fn initial_state(&mut self, _t0: f64, x: &mut [f64]) {
-        self.work.iter_mut().for_each(NewtonWork::reset);
+        self.solver.work.iter_mut().for_each(NewtonWork::reset);
         self.last_error = None;
         self.read(&self.code.init, x);
     }

@@ -9,6 +9,7 @@
 
 mod chain;
 mod fuse;
+mod lazy;
 mod renumber;
 mod schedule;
 
@@ -45,6 +46,8 @@ pub(super) enum Op {
     One(Instr),
     /// `Plan::ranges[i]`.
     Range(u32),
+    /// `Plan::arms[i]`: the code of a select's arms, the taken one run (see [`lazy`]).
+    Arm(u32),
 }
 
 /// Registers `start, start + step, …` of one operand across a range.
@@ -111,6 +114,15 @@ impl Range {
     }
 }
 
+/// What only one operand of a select reads: `then_code` when `r[c] != 0` (NaN
+/// included, as `Select` reads it), else `else_code`. Run just before the select.
+#[derive(Clone, Debug)]
+pub(super) struct Arm {
+    pub c: Reg,
+    pub then_code: Vec<Step>,
+    pub else_code: Vec<Step>,
+}
+
 /// A program as the interpreter runs it.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Plan {
@@ -118,6 +130,7 @@ pub(super) struct Plan {
     /// `ops` as the interpreter executes them (see [`Plan::compiled`]).
     pub steps: Vec<Step>,
     pub ranges: Vec<Range>,
+    pub arms: Vec<Arm>,
     /// The registers holding the results, side by side: `out..out + n_out` in the
     /// order of `out_layout`, unless `gather` is set.
     pub out: usize,
@@ -177,6 +190,15 @@ impl Plan {
     /// The plan with its scalar ops chained and its executable steps made.
     fn compiled(mut self) -> Plan {
         chain::chain(&mut self);
+        self.steps = step::compile(&self.ops);
+        self
+    }
+
+    /// [`Plan::compiled`], with the select arms that call a function run only when
+    /// taken (a renumbered plan: see [`lazy`]).
+    fn compiled_lazy(mut self) -> Plan {
+        chain::chain(&mut self);
+        lazy::lazy(&mut self);
         self.steps = step::compile(&self.ops);
         self
     }
@@ -311,7 +333,7 @@ pub(super) fn plan(
     let items = schedule::items(code, persistent.len());
     let mut plan = renumber::renumber(&items, results, persistent, states, next);
     fuse::fuse(&mut plan);
-    plan.compiled()
+    plan.compiled_lazy()
 }
 
 #[cfg(test)]

@@ -235,17 +235,20 @@ pub(super) enum Step {
     },
     /// `Plan::ranges[i]`; leaves `x` unset.
     Range(u32),
+    /// Run the taken arm of `Plan::arms[i]`; leaves `x` unset.
+    Arm(u32),
     /// Solve Newton block `block`; leaves `x` unset.
     Newton(u32),
 }
 
-/// The steps running `ops`.
+/// The steps running `ops`, one per op.
 pub(super) fn compile(ops: &[Op]) -> Vec<Step> {
     let mut prev: Option<Reg> = None;
     ops.iter()
         .map(|op| {
             let step = match *op {
                 Op::Range(i) => Step::Range(i),
+                Op::Arm(i) => Step::Arm(i),
                 Op::One(Instr::Newton { block }) => Step::Newton(block),
                 Op::One(ins) => {
                     let step = with_previous(ins, prev).unwrap_or_else(|| plain(ins));

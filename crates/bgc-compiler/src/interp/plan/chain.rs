@@ -24,7 +24,7 @@ pub(super) fn chain(plan: &mut Plan) {
             let run: Vec<Instr> = (plan.ops[start..start + len].iter())
                 .map(|op| match *op {
                     Op::One(ins) => ins,
-                    Op::Range(_) => unreachable!("the run holds scalar ops only"),
+                    _ => unreachable!("the run holds scalar ops only"),
                 })
                 .collect();
             for (slot, ins) in plan.ops[start..].iter_mut().zip(order(&run)) {

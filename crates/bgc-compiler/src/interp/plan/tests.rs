@@ -57,6 +57,15 @@ fn chain(n: u32) -> (Vec<Instr>, Vec<Reg>, usize) {
     (code, results, next as usize)
 }
 
+/// The solver of a program without Newton blocks.
+fn no_blocks() -> exec::Solver {
+    exec::Solver {
+        blocks: Vec::new(),
+        work: Vec::new(),
+        failure: None,
+    }
+}
+
 fn run(code: &[Instr], results: &[Reg], n_regs: usize, regs: &[f64]) -> (Vec<u64>, usize) {
     let (out, p) = run_with_states(code, results, n_regs, regs, &[]);
     (out, p.ops.len())
@@ -85,7 +94,7 @@ fn run_with_states(
         let v = r[reg as usize];
         r[block..block + n].fill(v);
     }
-    exec::run(&p, &mut r[..], &[], &mut [], &mut None);
+    exec::run(&p, &mut r[..], &mut no_blocks());
     let out = (0..p.n_out).map(|i| r[p.result(i)].to_bits()).collect();
     (out, p)
 }
@@ -279,7 +288,7 @@ fn chained_steps_agree_with_the_lowered_order() {
         exec::run_straight(&code, &mut scalar[..]);
         let p = Plan::scalar(&code);
         let mut got = regs.clone();
-        exec::run(&p, &mut got[..], &[], &mut [], &mut None);
+        exec::run(&p, &mut got[..], &mut no_blocks());
         // Rust leaves the sign and payload of a NaN result unspecified (the machine
         // code may take either operand's), so NaNs only have to be NaN on both sides.
         let bits = |r: &[f64]| {
@@ -290,4 +299,77 @@ fn chained_steps_agree_with_the_lowered_order() {
         assert_eq!(bits(&got), bits(&scalar), "seed {seed}");
         assert!(scalar.iter().any(|v| !v.is_nan()), "seed {seed}: all NaN");
     }
+}
+
+/// A select whose `then` arm calls `cos` and whose `else` arm is a product, read with
+/// a value both arms share: each arm's own code leaves the step list for an `Arm` op,
+/// and every condition (zero, one, NaN) gives what the lowered code gives.
+#[test]
+fn select_arms_that_call_run_only_when_taken() {
+    // 0 = condition, 1 = input, 2 = shared (also a result), 3.. temporaries.
+    let code = vec![
+        Instr::Neg { d: 2, a: 1 },
+        Instr::Mul { d: 3, a: 1, b: 2 },
+        Instr::Call1 {
+            f: Func::Cos,
+            d: 4,
+            a: 3,
+        },
+        Instr::Mul { d: 5, a: 2, b: 2 },
+        Instr::Select {
+            d: 6,
+            c: 0,
+            a: 4,
+            b: 5,
+        },
+        Instr::Add { d: 7, a: 6, b: 2 },
+    ];
+    let results = [7, 2];
+    for cond in [0.0, 1.0, f64::NAN] {
+        let regs = [cond, 0.75, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let (got, p) = run_with_states(&code, &results, 8, &regs, &[]);
+        let mut scalar = regs.to_vec();
+        exec::run_straight(&code, &mut scalar[..]);
+        let want: Vec<u64> = results
+            .iter()
+            .map(|&r| scalar[r as usize].to_bits())
+            .collect();
+        assert_eq!(got, want, "condition {cond}");
+        assert_eq!(p.arms.len(), 1);
+        // The `then` arm holds the product and the cos, the `else` arm its product.
+        assert_eq!(p.arms[0].then_code.len(), 2);
+        assert_eq!(p.arms[0].else_code.len(), 1);
+        assert!(p.ops.iter().any(|op| matches!(op, Op::Arm(0))));
+        assert!(
+            (p.ops.iter()).all(|op| !matches!(op, Op::One(Instr::Call1 { .. }))),
+            "the cos left the step list"
+        );
+    }
+    // cos(-0.5625) + (-0.75), worked out independently.
+    let regs = [1.0, 0.75, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let (got, _) = run_with_states(&code, &results, 8, &regs, &[]);
+    assert_eq!(f64::from_bits(got[0]), (-0.5625f64).cos() - 0.75);
+    // Off the arm: 0.5625 - 0.75.
+    let regs = [0.0, 0.75, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let (got, _) = run_with_states(&code, &results, 8, &regs, &[]);
+    assert_eq!(f64::from_bits(got[0]), 0.5625 - 0.75);
+}
+
+/// Arms that only compute (no call) stay in the step list.
+#[test]
+fn select_arms_without_calls_stay_inline() {
+    let code = vec![
+        Instr::Mul { d: 2, a: 1, b: 1 },
+        Instr::Neg { d: 3, a: 1 },
+        Instr::Select {
+            d: 4,
+            c: 0,
+            a: 2,
+            b: 3,
+        },
+    ];
+    let regs = [1.0, 3.0, 0.0, 0.0, 0.0];
+    let (got, p) = run_with_states(&code, &[4], 5, &regs, &[]);
+    assert!(p.arms.is_empty());
+    assert_eq!(f64::from_bits(got[0]), 9.0);
 }
