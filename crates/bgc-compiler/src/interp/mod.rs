@@ -7,6 +7,7 @@
 //! hashing, string lookups or allocation.
 
 mod exec;
+mod io;
 pub mod lower;
 pub mod newton;
 mod plan;
@@ -20,9 +21,10 @@ use bgc_runtime::{Crossing, System};
 
 use crate::ode::{self, CmpOp};
 use exec::Solver;
-use newton::{NewtonFailure, NewtonWork};
-use plan::{Layout, Plan};
-use program::{Lowered, RegKind};
+use io::{Load, Store};
+use newton::NewtonWork;
+use plan::Plan;
+use program::{Lowered, Reg, RegKind};
 use regs::{Buffer, Regs};
 
 /// A `--param` override the system cannot take.
@@ -55,8 +57,6 @@ fn list(names: &[String]) -> String {
 pub struct Program {
     code: Lowered,
     plans: Plans,
-    /// The first state register when they are side by side (as lowering makes them).
-    state_base: Option<usize>,
     regs: Buffer,
     solver: Solver,
     ops: Vec<CmpOp>,
@@ -136,7 +136,8 @@ impl Program {
             (&code.jacobian, &code.jacobian_values),
         ]
         .map(|(program, results)| {
-            plan::plan(program, results, &persistent, &code.states, &mut next)
+            let plan = plan::plan(program, results, &persistent, &code.states, &mut next);
+            Run::new(plan, &code.states)
         });
         let plans = Plans {
             rhs,
@@ -146,16 +147,14 @@ impl Program {
         };
         regs.resize(next, 0.0);
         // Values fixed for the run, repeated where ranges read them side by side.
-        for plan in [&plans.rhs, &plans.roots, &plans.outputs, &plans.jacobian] {
-            for &(block, n, reg) in &plan.fills {
+        for run in [&plans.rhs, &plans.roots, &plans.outputs, &plans.jacobian] {
+            for &(block, n, reg) in &run.plan.fills {
                 let v = regs[reg as usize];
                 regs[block..block + n].fill(v);
             }
         }
-        let state_base = contiguous(&code.states);
         Ok(Program {
             plans,
-            state_base,
             regs: Buffer::new(regs),
             solver,
             ops: sys.relations.iter().map(|r| r.op).collect(),
@@ -202,31 +201,30 @@ impl Program {
     /// nothing per call.
     #[inline(always)]
     fn eval(&mut self, t: f64, x: &[f64], which: Which, out: &mut [f64]) {
-        let plan = match which {
+        let run = match which {
             Which::Rhs => &self.plans.rhs,
             Which::Roots => &self.plans.roots,
             Which::Outputs => &self.plans.outputs,
             Which::Jacobian => &self.plans.jacobian,
         };
-        let parts = Parts {
-            code: &self.code,
-            state_base: self.state_base,
-            plan,
-        };
+        let time = self.code.time;
         // One match on the buffer per call; everything below is monomorphic.
         let solver = &mut self.solver;
         match &mut self.regs {
-            Buffer::Small(r) => call(&mut **r, parts, solver, t, x, out),
-            Buffer::Large(r) => call(&mut r[..], parts, solver, t, x, out),
+            Buffer::Small(r) => call(&mut **r, run, time, solver, (t, x), out),
+            Buffer::Large(r) => call(&mut r[..], run, time, solver, (t, x), out),
         }
-        if let Some((block, why)) = self.solver.failure.take() {
-            self.record_failure(block, why, t);
+        if self.solver.failure.is_some() {
+            self.record_failure(t);
         }
     }
 
     #[cold]
     #[inline(never)]
-    fn record_failure(&mut self, block: u32, why: NewtonFailure, t: f64) {
+    fn record_failure(&mut self, t: f64) {
+        let Some((block, why)) = self.solver.failure.take() else {
+            return;
+        };
         self.last_error = Some(format!(
             "the algebraic loop in {} {why} at t = {t}",
             self.block_vars[block as usize]
@@ -241,160 +239,45 @@ impl Program {
     }
 }
 
-/// Fewer states than this are loaded one by one.
-const FEW: usize = 16;
-
-/// What a call reads besides the registers.
-struct Parts<'a> {
-    code: &'a Lowered,
-    state_base: Option<usize>,
-    plan: &'a Plan,
-}
-
 /// Load (t, x) into `r`, run the plan and copy its results to `out`.
 #[inline(always)]
 fn call<R: Regs + ?Sized>(
     r: &mut R,
-    p: Parts<'_>,
+    run: &Run,
+    time: Reg,
     solver: &mut Solver,
-    t: f64,
-    x: &[f64],
+    (t, x): (f64, &[f64]),
     out: &mut [f64],
 ) {
-    r.set(p.code.time, t);
-    if let Some((block, layout)) = p.plan.states {
-        let n = p.code.states.len();
-        let block = &mut r.slice()[block..block + n];
-        match x.get(..n) {
-            Some(x) => spread(x, block, layout),
-            // Too few values (never from the runtime): those there, one by one.
-            None => (x.iter().enumerate()).for_each(|(i, &v)| block[layout.at(i, n)] = v),
-        }
-    } else {
-        load_states(r, &p, x);
-    }
-    exec::run(p.plan, r, solver);
-    match &p.plan.gather {
-        Some(regs) => {
-            for (o, &reg) in out.iter_mut().zip(regs) {
-                *o = r.get(reg);
-            }
-        }
-        None => {
-            let n = p.plan.n_out;
-            let block = &r.slice()[p.plan.out..p.plan.out + n];
-            match out.get_mut(..n) {
-                Some(out) => collect(block, out, p.plan.out_layout),
-                // Room for fewer (never from the runtime): those, one by one.
-                None => (out.iter_mut().enumerate())
-                    .for_each(|(i, o)| *o = block[p.plan.out_layout.at(i, n)]),
-            }
-        }
-    }
+    r.set(time, t);
+    run.load.run(r, x);
+    exec::run(&run.plan, r, solver);
+    run.store.run(r, out);
 }
 
-/// `x` into the lowered state registers.
-#[inline(always)]
-fn load_states<R: Regs + ?Sized>(r: &mut R, p: &Parts<'_>, x: &[f64]) {
-    match p.state_base {
-        Some(base) => {
-            let n = x.len().min(p.code.states.len());
-            let block = &mut r.slice()[base..base + n];
-            if n >= FEW {
-                block.copy_from_slice(&x[..n]);
-            } else {
-                copy_few(block, x);
-            }
-        }
-        _ => {
-            for (&reg, &v) in p.code.states.iter().zip(x) {
-                r.set(reg, v);
-            }
-        }
-    }
+/// A plan with how its states come in and its results go out.
+struct Run {
+    plan: Plan,
+    load: Load,
+    store: Store,
 }
 
-/// `x` into `block` as `layout` places it (lane by lane).
-fn spread(x: &[f64], block: &mut [f64], layout: Layout) {
-    let k = layout.k as usize;
-    let m = x.len() / k;
-    if k == 2 {
-        let (a, b) = block.split_at_mut(m);
-        for ((pair, a), b) in x.chunks_exact(2).zip(a).zip(b) {
-            (*a, *b) = (pair[0], pair[1]);
-        }
-        return;
-    }
-    for (lane, dst) in block.chunks_exact_mut(m.max(1)).enumerate() {
-        for (d, &v) in dst.iter_mut().zip(x[lane..].iter().step_by(k)) {
-            *d = v;
+impl Run {
+    fn new(plan: Plan, states: &[Reg]) -> Run {
+        Run {
+            load: Load::new(&plan, states),
+            store: Store::new(&plan),
+            plan,
         }
     }
-}
-
-/// The inverse of [`spread`]: `block`, laid out by `layout`, into `out` in order.
-#[inline(always)]
-fn collect(block: &[f64], out: &mut [f64], layout: Layout) {
-    let k = layout.k as usize;
-    if k == 1 {
-        if out.len() >= FEW {
-            out.copy_from_slice(block);
-        } else {
-            copy_few(out, block);
-        }
-        return;
-    }
-    let m = out.len() / k;
-    if k == 2 {
-        let (a, b) = block.split_at(m);
-        for ((pair, &a), &b) in out.chunks_exact_mut(2).zip(a).zip(b) {
-            (pair[0], pair[1]) = (a, b);
-        }
-        return;
-    }
-    for (lane, src) in block.chunks_exact(m.max(1)).enumerate() {
-        for (o, &v) in out[lane..].iter_mut().step_by(k).zip(src) {
-            *o = v;
-        }
-    }
-}
-
-/// The first `dst.len()` values of `src` into `dst`, four per move: a few values are
-/// cheaper copied inline than through a memcpy call, and groups of four took the
-/// bicycle 30 instructions per call fewer than one value at a time (950 -> 920).
-#[inline(always)]
-fn copy_few(dst: &mut [f64], src: &[f64]) {
-    let src = &src[..dst.len()];
-    let (d4, d_rest) = dst.as_chunks_mut::<4>();
-    let (s4, s_rest) = src.as_chunks::<4>();
-    for (d, s) in d4.iter_mut().zip(s4) {
-        *d = *s;
-    }
-    // The last one to three as one move of their exact size, not a loop.
-    match (d_rest, s_rest) {
-        ([d], [s]) => *d = *s,
-        ([d0, d1], [s0, s1]) => (*d0, *d1) = (*s0, *s1),
-        ([d0, d1, d2], [s0, s1, s2]) => (*d0, *d1, *d2) = (*s0, *s1, *s2),
-        _ => {}
-    }
-}
-
-/// The first of `regs` when they are consecutive.
-fn contiguous(regs: &[program::Reg]) -> Option<usize> {
-    let first = *regs.first()? as usize;
-    let consecutive = regs
-        .iter()
-        .enumerate()
-        .all(|(i, &r)| r as usize == first + i);
-    consecutive.then_some(first)
 }
 
 /// The runtime programs, scheduled for the interpreter.
 struct Plans {
-    rhs: Plan,
-    roots: Plan,
-    outputs: Plan,
-    jacobian: Plan,
+    rhs: Run,
+    roots: Run,
+    outputs: Run,
+    jacobian: Run,
 }
 
 /// Which runtime program to run.
@@ -467,7 +350,7 @@ impl System for Program {
     fn init_modes(&mut self, t: f64, x: &[f64]) {
         self.eval(t, x, Which::Roots, &mut []);
         for (i, op) in self.ops.iter().enumerate() {
-            let g = self.regs.slice()[self.plans.roots.result(i)];
+            let g = self.regs.slice()[self.plans.roots.plan.result(i)];
             self.regs.slice_mut()[self.code.modes[i] as usize] =
                 if op.holds(g) { 1.0 } else { 0.0 };
         }
