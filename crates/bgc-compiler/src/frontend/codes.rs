@@ -55,4 +55,5 @@ codes! {
     NOT_CONSTANT_INITIAL = "R042": "an initial state value reads time, a signal or a variable";
     MODEL_TOO_LARGE = "R043": "a capsule instance would flatten past the model-size cap (elements, 16 per instance)";
     SHADOWED_NAME = "R044": "a bare `e`, `f`, `p` or `q` in a law names the element's variable, not the value of that name (warning)";
+    BUILTIN_NAME = "R045": "a user function or capsule takes the name of a built-in function or element kind";
 }

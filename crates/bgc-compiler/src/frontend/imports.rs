@@ -10,7 +10,9 @@ use bgc_parser::ast::{self, Item};
 use bgc_parser::{Diagnostic, FileId, Span};
 
 use super::codes;
+use super::flatten::builtin_kind;
 use super::names::did_you_mean;
+use crate::graph::Func;
 use crate::world::{ImportError, World};
 
 /// Files deeper than this in one import chain are refused (a cycle is found long
@@ -164,6 +166,10 @@ impl Loader<'_> {
                 );
                 continue;
             }
+            if let Some(diag) = builtin_clash(item) {
+                self.diags.push(diag);
+                continue;
+            }
             items.insert(name.name.to_string(), (item_ref, name.span));
         }
     }
@@ -294,6 +300,34 @@ impl Loader<'_> {
             }
         }
     }
+}
+
+/// The error for a `fn` named like a built-in function or a capsule named like a
+/// built-in element kind: calls and declarations resolve the built-in first, so the
+/// user's definition would be ignored without a word.
+fn builtin_clash(item: &Item) -> Option<Diagnostic> {
+    let (name, what, hint) = match item {
+        Item::Fn(def)
+            if def.name.name == "noevent" || Func::from_name(&def.name.name).is_some() =>
+        {
+            (&def.name, "function", "rename the function, e.g. `my_")
+        }
+        Item::Component(c) if c.is_capsule && builtin_kind(&c.name.name).is_some() => {
+            (&c.name, "element kind", "rename the capsule, e.g. `My")
+        }
+        _ => return None,
+    };
+    Some(
+        Diagnostic::error(
+            codes::BUILTIN_NAME,
+            name.span,
+            format!(
+                "`{}` is a built-in {what}; a definition cannot take its name",
+                name.name
+            ),
+        )
+        .with_hint(format!("{hint}{}`", name.name)),
+    )
 }
 
 fn item_ref_is_local(item_ref: ItemRef, module: usize) -> bool {

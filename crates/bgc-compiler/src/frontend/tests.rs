@@ -209,7 +209,7 @@ fn duplicate_items_and_model_selection() {
     "#]],
     );
     check_diags(
-        "capsule C { }",
+        "capsule K { }",
         expect![[r#"
         R006 1:1 `main.bg` has no model to flatten
     "#]],
@@ -630,7 +630,7 @@ fn experiment_settings() {
 #[test]
 fn item_kind_misuse() {
     let (_, diags) = run(
-        "fn f(x) = x;\nmodel Other { }\ncapsule C { port a; R r (r = 1); a -> r; experiment { } }\nmodel M { f x; Other o; Strut s; param k = C(1); Se src (e = 1); C c; src -> c; }",
+        "fn f(x) = x;\nmodel Other { }\ncapsule Cap { port a; R r (r = 1); a -> r; experiment { } }\nmodel M { f x; Other o; Strut s; param k = Cap(1); Se src (e = 1); C c; src -> c; }",
         &[],
         Some("M"),
     );
@@ -638,8 +638,8 @@ fn item_kind_misuse() {
         R039 4:11 `f` is a function, not an element kind or capsule
         R039 4:16 `Other` is a model; only capsules can be instantiated
         R015 4:25 unknown element kind or capsule `Strut`
-        R039 4:44 `C` is a capsule or model, not a function
-        R019 4:68 C `c` needs a stiffness `k` or compliance `c`
+        R039 4:44 `Cap` is a capsule or model, not a function
+        R019 4:70 C `c` needs a stiffness `k` or compliance `c`
     "#]]
     .assert_eq(&diags);
 }
