@@ -41,9 +41,11 @@ pub fn log_grid(w0: f64, w1: f64, n: usize) -> Vec<f64> {
     if n <= 1 {
         return vec![w0];
     }
-    let (l0, l1) = (w0.ln(), w1.ln());
+    // In decades, so a grid over whole decades hits 10, 100, … exactly (10^k is exact
+    // in powf; exp(k ln 10) is not: 9.999999999999998).
+    let (l0, l1) = (w0.log10(), w1.log10());
     let mut grid: Vec<f64> = (0..n)
-        .map(|i| (l0 + (l1 - l0) * i as f64 / (n - 1) as f64).exp())
+        .map(|i| 10f64.powf(l0 + (l1 - l0) * i as f64 / (n - 1) as f64))
         .collect();
     // The ends exactly as asked, not as exp(ln(w)) rounds them.
     grid[0] = w0;
@@ -283,11 +285,11 @@ mod tests {
 
     #[test]
     fn log_grid_spans_the_decades() {
-        let grid = log_grid(1.0, 1000.0, 4);
-        let expected = [1.0, 10.0, 100.0, 1000.0];
-        for (g, e) in grid.iter().zip(expected) {
-            assert!((g - e).abs() < 1e-9 * e);
-        }
-        assert_eq!((grid[0], grid[3]), (1.0, 1000.0));
+        // Whole decades come out exact, as a user comparing `w` columns expects.
+        assert_eq!(log_grid(1.0, 1000.0, 4), [1.0, 10.0, 100.0, 1000.0]);
+        assert_eq!(log_grid(0.1, 1000.0, 5), [0.1, 1.0, 10.0, 100.0, 1000.0]);
+        // Between decades: evenly spaced in log w, sqrt(10) between 1 and 10.
+        let grid = log_grid(1.0, 10.0, 3);
+        assert!((grid[1] - 10f64.sqrt()).abs() < 1e-15 * grid[1]);
     }
 }
