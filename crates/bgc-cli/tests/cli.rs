@@ -389,6 +389,22 @@ fn freq_matches_the_first_order_transfer_function() {
 }
 
 #[test]
+fn freq_names_the_lack_of_outputs_rather_than_an_empty_list() {
+    // A resistor on a source: no states, no outputs, so nothing can be measured.
+    let tmp = tempfile::tempdir().unwrap();
+    let text = "model S { Se s (e = 1); 1 j; R r (r = 2); s -> j; j -> r; }";
+    write(tmp.path(), "static.bg", text);
+    let args = ["freq", "static.bg", "--input", "s", "--output", "x"];
+    let out = bgc(tmp.path(), &args);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("the model has neither outputs nor states"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
 fn sweep_reports_each_grid_point_in_order() {
     let tmp = tempfile::tempdir().unwrap();
     write(tmp.path(), "rc.bg", RC);

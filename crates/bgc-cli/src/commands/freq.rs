@@ -141,10 +141,14 @@ fn linearize_system(
     Program::new(system, &args.params).map_err(|e| CliError::usage(e.to_string()))?;
     let names = output_names(system, output_count(system));
     let Some(output) = names.iter().position(|n| *n == args.output) else {
+        let listing = if names.is_empty() {
+            "the model has neither outputs nor states".to_string()
+        } else {
+            format!("outputs: {}", names.join(", "))
+        };
         return Err(CliError::usage(format!(
-            "`{}` is not an output of the model (outputs: {})",
-            args.output,
-            names.join(", ")
+            "`{}` is not an output of the model ({listing})",
+            args.output
         )));
     };
     linearize_exact(&Operating {
