@@ -410,6 +410,39 @@ fn import_clashing_with_a_local_item() {
 }
 
 #[test]
+fn prefixed_units_give_the_double_nearest_the_written_number() {
+    // Each expectation is the literal with its exponent moved by hand: a product with
+    // the rounded factor (5 * 1e-6) is one ulp off for several of these.
+    let graph = graph_of(
+        "model M {
+    param a = 5 [mL];
+    param b = 3 [nm];
+    param c = 4.7 [uF];
+    param d = 0.1 [mm];
+    param e = 2.5 [kN];
+    param f = 36 [km/h];
+    param g = 1.2 [mm^2];
+    param h = 7 [cm^3];
+    param i = 0.3 [ms];
+}",
+    );
+    let expected = [
+        ("a", 5e-6),
+        ("b", 3e-9),
+        ("c", 4.7e-6),
+        ("d", 1e-4),
+        ("e", 2500.0),
+        ("f", 10.0),
+        ("g", 1.2e-6),
+        ("h", 7e-6),
+        ("i", 3e-4),
+    ];
+    for (name, value) in expected {
+        assert_eq!(param_value(&graph, name), value, "{name}");
+    }
+}
+
+#[test]
 fn units_convert_to_exact_si() {
     let graph = graph_of(
         "model M {

@@ -116,6 +116,13 @@ fn known_names() -> Vec<String> {
 
 /// The SI factor of a bracketed unit; an unknown name is a diagnostic at that name.
 pub fn si_factor(unit: &Unit) -> Result<f64, Box<Diagnostic>> {
+    let (decimal, numerator, denominator) = split_scale(unit)?;
+    Ok(power_of_ten(decimal) * numerator / denominator)
+}
+
+/// A unit's scale as a power of ten, times a numerator over a denominator (`deg`,
+/// `rpm`, `min`, `h`; both 1 for the purely decimal units).
+fn split_scale(unit: &Unit) -> Result<(i32, f64, f64), Box<Diagnostic>> {
     let mut decimal = 0i32;
     let mut numerator = 1.0f64;
     let mut denominator = 1.0f64;
@@ -148,16 +155,42 @@ pub fn si_factor(unit: &Unit) -> Result<f64, Box<Diagnostic>> {
         numerator *= up.powi(power.abs());
         denominator *= down.powi(power.abs());
     }
-    // `1e{n}` parsed from text is the correctly rounded power of ten.
-    let ten: f64 = format!("1e{decimal}")
+    Ok((decimal, numerator, denominator))
+}
+
+/// `10^decimal`, correctly rounded (`1e{n}` parsed from text is).
+fn power_of_ten(decimal: i32) -> f64 {
+    format!("1e{decimal}")
         .parse()
-        .expect("a valid float literal");
-    Ok(ten * numerator / denominator)
+        .expect("a valid float literal")
+}
+
+/// `value·10^decimal` as the double nearest the decimal number the user wrote:
+/// the shortest digits of `value` (those of the literal) with the exponent moved, so
+/// `5 [mL]` is exactly `5e-6` and `3 [nm]` exactly `3e-9`, where the product with
+/// the rounded factor `1e-6` or `1e-9` is one ulp off (4.9999999999999996e-6).
+fn shift_decimal(value: f64, decimal: i32) -> f64 {
+    if decimal == 0 || value == 0.0 || !value.is_finite() {
+        return value;
+    }
+    let text = format!("{value:e}");
+    text.split_once('e')
+        .and_then(|(digits, exponent)| {
+            let exponent: i32 = exponent.parse().ok()?;
+            format!("{digits}e{}", exponent.checked_add(decimal)?)
+                .parse::<f64>()
+                .ok()
+        })
+        .unwrap_or(value * power_of_ten(decimal))
 }
 
 /// `value [unit]` in SI.
 pub fn to_si(value: f64, unit: &Unit) -> Result<f64, Box<Diagnostic>> {
-    let factor = si_factor(unit)?;
-    // Multiplying by the power of ten first keeps `16 [kN/m]` exactly 16000.
-    Ok(value * factor)
+    let (decimal, numerator, denominator) = split_scale(unit)?;
+    if numerator == 1.0 && denominator == 1.0 {
+        return Ok(shift_decimal(value, decimal));
+    }
+    // `deg`, `rpm`, `min`, `h`: one product with the whole factor, which puts
+    // `180 [deg]` on π and `36 [km/h]` on 10.
+    Ok(value * (power_of_ten(decimal) * numerator / denominator))
 }
