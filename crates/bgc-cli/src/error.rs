@@ -49,4 +49,9 @@ impl CliError {
     pub fn io(what: &str, err: impl std::fmt::Display) -> CliError {
         CliError::usage(format!("cannot write {what}: {err}"))
     }
+
+    /// The plot at `path` could not be written (or has no plot format).
+    pub fn plot(path: &std::path::Path, err: impl std::fmt::Display) -> CliError {
+        CliError::io(&format!("the plot `{}`", path.display()), err)
+    }
 }

@@ -87,6 +87,18 @@ pub fn write_table_file(path: &Path, table: &Table) -> io::Result<()> {
     })
 }
 
+/// The error of creating a temporary file without the temporary's name, which
+/// `tempfile` appends ("at path \"/out/.tmpXjEpEU\"") and which means nothing to the
+/// user: the caller names the file they asked for.
+pub fn without_temp_path(err: io::Error) -> io::Error {
+    // tempfile keeps the OS error only as text inside its wrapper.
+    let text = err.to_string();
+    match text.split_once(" at path \"") {
+        Some((cause, _)) => io::Error::new(err.kind(), cause.to_string()),
+        None => err,
+    }
+}
+
 /// Write through a temporary file in the same folder, then rename it over `path`, so
 /// readers see either the old file or the whole new one, never a partial write.
 ///
@@ -127,7 +139,7 @@ pub fn write_atomically(
         use std::os::unix::fs::PermissionsExt;
         builder.permissions(std::fs::Permissions::from_mode(0o644));
     }
-    let mut tmp = builder.tempfile_in(dir)?;
+    let mut tmp = builder.tempfile_in(dir).map_err(without_temp_path)?;
     {
         let mut buffered = io::BufWriter::new(tmp.as_file_mut());
         fill(&mut buffered)?;

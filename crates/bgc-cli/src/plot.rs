@@ -28,7 +28,8 @@ pub enum PlotError {
     Format(String),
     #[error("cannot draw the plot: {0}")]
     Draw(String),
-    #[error("cannot write the plot: {0}")]
+    /// Shown after the caller's "cannot write the plot `PATH`: ".
+    #[error("{0}")]
     Io(#[from] std::io::Error),
 }
 
@@ -45,22 +46,23 @@ fn register_font() {
 /// The file appears atomically: it is drawn under a temporary name and renamed.
 pub fn plot(path: &Path, title: &str, panels: &[Panel]) -> Result<(), PlotError> {
     register_font();
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    if ext != "png" && ext != "svg" {
-        return Err(PlotError::Format(path.display().to_string()));
-    }
+    let ext = format_of(path)?;
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let tmp = tempfile::Builder::new()
+    // An ordinary 0644 file (less the umask) like the CSV, not the temporary's 0600.
+    let mut builder = tempfile::Builder::new();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o644));
+    }
+    let tmp = builder
         .prefix(".bgc-plot")
         .suffix(&format!(".{ext}"))
-        .tempfile_in(dir)?;
+        .tempfile_in(dir)
+        .map_err(crate::output::without_temp_path)?;
     let size = (1000, 300 * panels.len().max(1) as u32 + 60);
     let drawn = if ext == "png" {
         let root = BitMapBackend::new(tmp.path(), size).into_drawing_area();
@@ -72,6 +74,21 @@ pub fn plot(path: &Path, title: &str, panels: &[Panel]) -> Result<(), PlotError>
     drawn.map_err(PlotError::Draw)?;
     tmp.persist(path).map_err(|e| e.error)?;
     Ok(())
+}
+
+/// `png` or `svg` from the extension of `path`, else the error a run should stop on
+/// before it starts.
+pub fn format_of(path: &Path) -> Result<&'static str, PlotError> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    match ext.as_str() {
+        "png" => Ok("png"),
+        "svg" => Ok("svg"),
+        _ => Err(PlotError::Format(path.display().to_string())),
+    }
 }
 
 /// The data range of all curves, widened when flat so the axis is never empty.

@@ -460,3 +460,55 @@ fn plot_writes_a_png_beside_the_output() {
     let png = std::fs::read(tmp.path().join("run.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
 }
+
+#[cfg(unix)]
+#[test]
+fn a_plot_file_gets_the_same_permissions_as_the_csv() {
+    use std::os::unix::fs::PermissionsExt;
+    // Both are results the user shares; the plot was left private (0600).
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    let args = ["sim", "rc.bg", "-o", "run.csv", "--plot", "run.svg"];
+    let out = bgc(tmp.path(), &args);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let mode = |name: &str| {
+        let meta = std::fs::metadata(tmp.path().join(name)).unwrap();
+        meta.permissions().mode() & 0o777
+    };
+    assert_eq!(mode("run.svg"), mode("run.csv"));
+}
+
+#[test]
+fn an_unknown_plot_format_is_refused_before_the_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    let out = bgc(
+        tmp.path(),
+        &["sim", "rc.bg", "-o", "run.csv", "--plot", "run.jpg"],
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("use .png or .svg"),
+        "{}",
+        stderr(&out)
+    );
+    // Refused up front: no run, so no CSV either.
+    assert!(!tmp.path().join("run.csv").exists());
+}
+
+#[test]
+fn an_unwritable_output_names_the_file_asked_for_not_a_temporary() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    for args in [
+        &["sim", "rc.bg", "-o", "missing/run.csv"][..],
+        &["sim", "rc.bg", "-o", "run.csv", "--plot", "missing/run.png"][..],
+    ] {
+        let out = bgc(tmp.path(), args);
+        assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+        let err = stderr(&out);
+        assert!(err.contains("`missing/run."), "{err}");
+        assert!(!err.contains(".tmp") && !err.contains(".bgc-plot"), "{err}");
+        assert!(!err.contains("cannot write the plot: cannot"), "{err}");
+    }
+}

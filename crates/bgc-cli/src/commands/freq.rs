@@ -43,8 +43,7 @@ pub fn run(args: &FreqArgs) -> Result<(), CliError> {
     if let Some(plot_arg) = &args.plot {
         let path = plot_path(plot_arg.as_deref(), args.out.as_deref(), &args.model.file);
         let title = format!("{}: {} → {}", system.name, args.input, args.output);
-        plot::plot(&path, &title, &bode_panels(&response))
-            .map_err(|e| CliError::io("the plot", e))?;
+        plot::plot(&path, &title, &bode_panels(&response)).map_err(|e| CliError::plot(&path, e))?;
         eprintln!("plot written to {}", path.display());
     }
     Ok(())

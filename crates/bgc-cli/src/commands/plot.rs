@@ -99,7 +99,7 @@ pub fn run(args: &PlotArgs) -> Result<(), CliError> {
         args.labels.clone()
     };
     let panels = panels(&tables, &names, args)?;
-    plot::plot(&args.out, &args.title, &panels).map_err(|e| CliError::io("the plot", e))?;
+    plot::plot(&args.out, &args.title, &panels).map_err(|e| CliError::plot(&args.out, e))?;
     eprintln!("plot written to {}", args.out.display());
     Ok(())
 }

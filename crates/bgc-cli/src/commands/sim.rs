@@ -20,6 +20,14 @@ use crate::run;
 pub fn run(args: &SimArgs) -> Result<(), CliError> {
     let (_session, _graph, system) = pipeline::build(&args.model)?;
     let mut options = run::options(&system.experiment, &args.solver)?;
+    let plot_to = args
+        .plot
+        .as_ref()
+        .map(|plot_arg| plot_path(plot_arg.as_deref(), args.out.as_deref(), &args.model.file));
+    if let Some(path) = &plot_to {
+        // Refuse `--plot out.jpg` before the run, not after it.
+        plot::format_of(path).map_err(|e| CliError::plot(path, e))?;
+    }
     let (table, summary_line) = if args.backend == Backend::Compiled {
         super::sim_compiled::run(&system, &options, &args.params)?
     } else {
@@ -31,14 +39,13 @@ pub fn run(args: &SimArgs) -> Result<(), CliError> {
         (run::table(&trace, &system), summary(&trace.stats, &options))
     };
     write_results(args, &table)?;
-    if let Some(plot_arg) = &args.plot {
-        let path = plot_path(plot_arg.as_deref(), args.out.as_deref(), &args.model.file);
+    if let Some(path) = plot_to {
         plot::plot(
             &path,
             &system.name,
             &plot::time_panels(&table.columns, &table.rows),
         )
-        .map_err(|e| CliError::io("the plot", e))?;
+        .map_err(|e| CliError::plot(&path, e))?;
         eprintln!("plot written to {}", path.display());
     }
     eprintln!("{summary_line}");

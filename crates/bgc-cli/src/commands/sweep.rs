@@ -41,6 +41,13 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let mut options = run::options(&system.experiment, &args.solver)?;
     options.cancel = Some(cancel_flag());
     let grid = grid(&args.params);
+    let plot_to = args
+        .plot
+        .as_ref()
+        .map(|plot_arg| plot_path(plot_arg.as_deref(), args.out.as_deref(), &args.model.file));
+    if let Some(path) = &plot_to {
+        plot::format_of(path).map_err(|e| CliError::plot(path, e))?;
+    }
     // Check every override before starting any run, so a typo fails fast.
     if let Some(point) = grid.first() {
         Program::new(&system, point).map_err(|e| CliError::usage(e.to_string()))?;
@@ -53,14 +60,13 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     };
     let text = csv(&args.params, &names, &grid, &results);
     write_text(args.out.as_deref(), &text)?;
-    if let Some(plot_arg) = &args.plot {
-        let path = plot_path(plot_arg.as_deref(), args.out.as_deref(), &args.model.file);
+    if let Some(path) = plot_to {
         plot::plot(
             &path,
             &format!("{}: sweep", system.name),
             &panels(&args.params, &names, &grid, &results),
         )
-        .map_err(|e| CliError::io("the plot", e))?;
+        .map_err(|e| CliError::plot(&path, e))?;
         eprintln!("plot written to {}", path.display());
     }
     let failed = results.iter().filter(|m| m.failure.is_some()).count();
