@@ -55,5 +55,7 @@ codes! {
     NOT_CONSTANT_INITIAL = "R042": "an initial state value reads time, a signal or a variable";
     MODEL_TOO_LARGE = "R043": "a capsule instance would flatten past the model-size cap (elements, 16 per instance)";
     SHADOWED_NAME = "R044": "a bare `e`, `f`, `p` or `q` in a law names the element's variable, not the value of that name (warning)";
+    HIDES_BUILTIN = "R046": "a declaration named `t` or `pi` hides time or π in its model or capsule (warning)";
+    TIME_COLUMN_OUTPUT = "R047": "a model output named `t`, which would repeat the time column";
     BUILTIN_NAME = "R045": "a user function or capsule takes the name of a built-in function or element kind";
 }

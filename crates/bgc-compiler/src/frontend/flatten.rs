@@ -225,6 +225,16 @@ impl<'a> Flattener<'a> {
                     self.declare(scope, name, Entry::Output(id));
                     self.pending.push(Pending::Signal { id, value, scope });
                     if call.is_none() {
+                        if name.name == "t" {
+                            self.diags.push(
+                                Diagnostic::error(
+                                    codes::TIME_COLUMN_OUTPUT,
+                                    name.span,
+                                    "an output named `t` would repeat the time column `t`",
+                                )
+                                .with_hint("name it after what it measures"),
+                            );
+                        }
                         self.graph.outputs.push(id);
                     }
                 }
@@ -331,6 +341,9 @@ impl<'a> Flattener<'a> {
         let first = match self.scopes[scope].names.entry(Declared(name)) {
             std::collections::hash_map::Entry::Vacant(vacant) => {
                 vacant.insert(entry);
+                if name.name == "t" || name.name == "pi" {
+                    self.warn_hidden_builtin(name);
+                }
                 return true;
             }
             std::collections::hash_map::Entry::Occupied(occupied) => occupied.key().0.span,
@@ -345,6 +358,23 @@ impl<'a> Flattener<'a> {
             .with_note("elements, junctions, named bonds, ports, params, inputs and outputs share one namespace"),
         );
         false
+    }
+
+    /// A name `t` or `pi` is an ordinary name, and the nearest declaration wins, so
+    /// every `t` of this model or capsule now reads it instead of time.
+    fn warn_hidden_builtin(&mut self, name: &ast::Ident) {
+        let what = if name.name == "t" { "time" } else { "π" };
+        self.diags.push(
+            Diagnostic::warning(
+                codes::HIDES_BUILTIN,
+                name.span,
+                format!(
+                    "`{0}` declared here hides {what}: `{0}` in this scope reads it instead",
+                    name.name
+                ),
+            )
+            .with_hint("choose another name"),
+        );
     }
 
     fn declare_ports(&mut self, scope: ScopeId, names: &'a [ast::Ident], span: Span) {
