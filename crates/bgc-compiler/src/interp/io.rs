@@ -129,8 +129,8 @@ fn spread(x: &[f64], block: &mut [f64], layout: Layout) {
     let m = x.len() / k;
     if k == 2 {
         let (a, b) = block.split_at_mut(m);
-        for ((pair, a), b) in x.chunks_exact(2).zip(a).zip(b) {
-            (*a, *b) = (pair[0], pair[1]);
+        for ((&[p, q], a), b) in x.as_chunks::<2>().0.iter().zip(a).zip(b) {
+            (*a, *b) = (p, q);
         }
         return;
     }
@@ -147,8 +147,8 @@ fn collect(block: &[f64], out: &mut [f64], layout: Layout) {
     let m = out.len() / k;
     if k == 2 {
         let (a, b) = block.split_at(m);
-        for ((pair, &a), &b) in out.chunks_exact_mut(2).zip(a).zip(b) {
-            (pair[0], pair[1]) = (a, b);
+        for ((pair, &a), &b) in out.as_chunks_mut::<2>().0.iter_mut().zip(a).zip(b) {
+            *pair = [a, b];
         }
         return;
     }
