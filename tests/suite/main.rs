@@ -10,5 +10,6 @@ mod graphviz;
 mod interrupt;
 mod malformed;
 mod props;
+mod switching;
 mod thesis;
 mod tidy;

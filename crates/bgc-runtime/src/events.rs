@@ -19,7 +19,10 @@
 //! Zero band: a guard value with `|g| ≤ ZERO_BAND · max(largest |g| seen, SCALE_FLOOR)`
 //! counts as zero and has no sign. Only a change between two non-zero signs is a
 //! crossing, so a guard hovering at round-off (an R-S damper at rest, g ≈ ±1e-20) fires
-//! nothing, and a guard that is zero at a restart takes the sign it has next.
+//! nothing. A guard that is zero at a restart (a body starting at rest) takes the sign
+//! it has next; leaving the band is located like a crossing (a *departure*), because
+//! the relation's mode was set at the zero and may not be the one of the side the guard
+//! went to: `f < 0` at f = 0 is false, and must turn true when f goes negative.
 
 use crate::system::Crossing;
 
@@ -38,6 +41,9 @@ pub(crate) struct Located {
     /// A guard crossed more than once between two samples (an earlier crossing was
     /// found before the located one): the step is too long to resolve it.
     pub unresolved: bool,
+    /// The guards among `crossings` that left the zero band rather than crossed: the
+    /// driver switches them only if their mode disagrees with the side they went to.
+    pub departures: Vec<usize>,
 }
 
 /// The sign memory of every guard between steps.
@@ -47,6 +53,9 @@ pub(crate) struct GuardMonitor {
     /// Guards whose sign is tracked but whose crossings are not searched for (time
     /// events, which the driver schedules, and the guard currently sliding).
     pub excluded: Vec<bool>,
+    /// Guards whose departure from the zero band is located (the model's relations;
+    /// not the sliding exits, whose zero is where a slide starts).
+    pub departs: Vec<bool>,
     /// The guards at the start of the step: the last restart or accepted step end.
     start: Vec<f64>,
     /// The guards at the step's midpoint (sample `MIDPOINT`) and end, taken first.
@@ -65,6 +74,7 @@ impl GuardMonitor {
             last_sign: vec![0; n_guards],
             scale: vec![0.0; n_guards],
             excluded: vec![false; n_guards],
+            departs: vec![true; n_guards],
             start: vec![0.0; n_guards],
             mid: vec![0.0; n_guards],
             end: vec![0.0; n_guards],
@@ -170,6 +180,9 @@ impl GuardMonitor {
                 }
                 if !self.excluded[i] && self.last_sign[i] != 0 && s != self.last_sign[i] {
                     candidates.push((i, self.last_sign[i]));
+                } else if !self.excluded[i] && self.last_sign[i] == 0 && self.departs[i] {
+                    // From the zero band to sign s: located as a crossing from -s.
+                    candidates.push((i, -s));
                 } else {
                     self.last_sign[i] = s;
                 }
@@ -254,6 +267,11 @@ impl GuardMonitor {
         let group: Vec<&(usize, i8, f64)> =
             located.iter().filter(|l| l.2 <= earliest + tol).collect();
         let t = group.iter().map(|l| l.2).fold(earliest, f64::max);
+        let departures = group
+            .iter()
+            .filter(|l| self.last_sign[l.0] == 0)
+            .map(|l| l.0)
+            .collect();
         Located {
             t,
             crossings: group
@@ -264,6 +282,7 @@ impl GuardMonitor {
                 })
                 .collect(),
             unresolved,
+            departures,
         }
     }
 }

@@ -107,10 +107,11 @@ fn fast_but_resolvable_switching_is_followed_crossing_by_crossing() {
     for (t, e) in times.iter().zip(&exact) {
         assert!((t - e).abs() < 1e-11, "event at {t} vs {e}");
     }
-    // x(0.01): the guard starts at 0, so the mode starts off (ẋ = 2) and each rising
-    // crossing turns it on: ẋ = 1 on [kπ, (k+1)π]/1e4 for even k ≥ 2 (15 whole
-    // intervals before 0.01 = 31.8·π/1e4), ẋ = 2 elsewhere.
-    let on_time = 15.0 * PI / 1e4;
+    // x(0.01): the guard starts at 0, so the mode starts off, and turns on as the
+    // guard leaves zero upwards (a departure: no event); each rising crossing then
+    // turns it on again: ẋ = 1 on [kπ, (k+1)π]/1e4 for even k ≥ 0 (16 whole intervals
+    // before 0.01 = 31.8·π/1e4), ẋ = 2 elsewhere.
+    let on_time = 16.0 * PI / 1e4;
     let x_end = on_time + 2.0 * (0.01 - on_time);
     let last = trace.len() - 1;
     assert!(

@@ -89,6 +89,9 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         for excluded in &mut monitor.excluded[n_guards - VIRTUAL_GUARDS..] {
             *excluded = true;
         }
+        for departs in &mut monitor.departs[n_guards - VIRTUAL_GUARDS..] {
+            *departs = false;
+        }
         Run {
             opts,
             started,
@@ -391,7 +394,8 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
                 event.t,
                 &x_event,
             )?;
-            return self.state_event(trace, event.t, x_event, &event.crossings);
+            let crossings = self.switching(event.t, &x_event, event.crossings, &event.departures);
+            return self.state_event(trace, event.t, x_event, &crossings);
         }
         self.recorder.step(
             self.model.sys,

@@ -19,6 +19,12 @@ impl<S: System + ?Sized> Run<'_, '_, S> {
         mut x: Vec<f64>,
         crossings: &[Crossing],
     ) -> Result<(), SimError> {
+        if crossings.is_empty() {
+            // Only departures that switched nothing: no event, no second row.
+            self.t = t;
+            self.x = x;
+            return self.restart();
+        }
         let n_roots = self.model.sys.n_roots();
         let (model_crossings, exits): (Vec<Crossing>, Vec<Crossing>) =
             crossings.iter().partition(|c| c.root < n_roots);
@@ -58,6 +64,37 @@ impl<S: System + ?Sized> Run<'_, '_, S> {
         self.x = x;
         self.recorder.instant(self.model.sys, trace, t, &self.x)?;
         self.restart()
+    }
+
+    /// The crossings proper, once the departures from the zero band (events.rs) are
+    /// settled: a departed guard's mode becomes its relation's truth on the side the
+    /// guard went to, read through `init_modes` (every other mode kept), with no event
+    /// and no `apply_event` (which may reset states: a bouncing ball leaving the floor
+    /// it was put on is not an impact).
+    pub(super) fn switching(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        crossings: Vec<Crossing>,
+        departures: &[usize],
+    ) -> Vec<Crossing> {
+        if departures.is_empty() {
+            return crossings;
+        }
+        let sys = &mut *self.model.sys;
+        let kept: Vec<bool> = (0..sys.n_roots()).map(|i| sys.mode(i)).collect();
+        sys.init_modes(t, x);
+        let departed: Vec<(usize, bool)> = departures.iter().map(|&i| (i, sys.mode(i))).collect();
+        for (i, mode) in kept.into_iter().enumerate() {
+            sys.set_mode(i, mode);
+        }
+        for (i, mode) in departed {
+            sys.set_mode(i, mode);
+        }
+        crossings
+            .into_iter()
+            .filter(|c| !departures.contains(&c.root))
+            .collect()
     }
 
     /// The step has landed on the next scheduled time; fire its roots.
