@@ -177,11 +177,14 @@ fn hydraulic_orifice_between_two_chambers() {
         let v = |name| pt.param(&sys, name);
         let dp = pt.x[q1] / v("c1") - pt.x[q2] / v("c2");
         let q = v("cd") * v("area") * dp.signum() * (2.0 * dp.abs() / v("rho")).sqrt();
-        let ev = evaluate(&sys, 0.0, &pt.x, &pt.p, &[]);
+        // sign(e) switches at events: its two relations (e > 0, e < 0) are modes.
+        let modes = initial_modes(&sys, 0.0, &pt.x, &pt.p);
+        assert_eq!(modes.len(), 2, "sign(e) reads two relations");
+        let ev = evaluate(&sys, 0.0, &pt.x, &pt.p, &modes);
         assert_close(ev.derivatives[q1], -q, "chamber 1");
         assert_close(ev.derivatives[q2], q, "chamber 2");
         assert_close(ev.outputs[output(&sys, "q")], q, "orifice flow");
-        check_jacobian(&sys, &pt, &[]);
+        check_jacobian(&sys, &pt, &modes);
     }
 }
 

@@ -10,7 +10,7 @@ use bgc_parser::{Diagnostic, Span};
 use super::codes;
 use super::dag::{Dag, FastMap};
 use crate::causality::Assignment;
-use crate::graph::{BinOp, BondGraph, BondId, ElementId, ElementKind, Expr, SignalId, UnOp};
+use crate::graph::{BinOp, BondGraph, BondId, ElementId, ElementKind, Expr, Func, SignalId, UnOp};
 use crate::ode::{CmpOp, Node, NodeId, StateKind};
 
 /// How an unknown is determined.
@@ -264,6 +264,9 @@ impl<'g> Ctx<'g> {
                     .map(|a| self.lower_in(a, origin, span, direct))
                     .collect();
                 match args.as_slice() {
+                    [a] if *f == Func::Sign && !direct && !self.is_constant(*a) => {
+                        self.sign_with_events(*a, origin)
+                    }
                     [a] => self.dag.call1(*f, *a),
                     [a, b] => self.dag.call2(*f, *a, *b),
                     _ => panic!(
@@ -299,6 +302,20 @@ impl<'g> Ctx<'g> {
                 self.dag.zero()
             }
         }
+    }
+
+    /// `sign(a)` as `if a > 0 then 1 else if a < 0 then -1 else 0` over two modes: the
+    /// jump at a = 0 is an event like any relation's, so a Coulomb law
+    /// `e = fc*sign(f)` switches there (and slides) instead of forcing the integrator
+    /// to resolve the discontinuity step by ever smaller step.
+    fn sign_with_events(&mut self, a: NodeId, origin: &str) -> NodeId {
+        let zero = self.dag.zero();
+        let positive = self.relation(CmpOp::Gt, a, zero, origin);
+        let negative = self.relation(CmpOp::Lt, a, zero, origin);
+        let one = self.dag.one();
+        let minus_one = self.dag.num(-1.0);
+        let otherwise = self.dag.if_(negative, minus_one, zero);
+        self.dag.if_(positive, one, otherwise)
     }
 
     /// The mode node of relation `lhs op rhs`, sharing identical relations.

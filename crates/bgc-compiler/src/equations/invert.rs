@@ -187,10 +187,12 @@ fn power_form(expr: &Expr, is_x: &dyn Fn(&Expr) -> bool) -> Option<PowerForm> {
     }
 }
 
-/// `sign(y)·|y|^a`, the odd extension of a power.
+/// `sign(y)·|y|^a`, the odd extension of a power. It is continuous (a > 0), so its
+/// `sign` is read without an event.
 fn signed_power(y: Expr, a: f64) -> Expr {
     let magnitude = bin(BinOp::Pow, call(Func::Abs, y.clone()), Expr::Const(a));
-    bin(BinOp::Mul, call(Func::Sign, y), magnitude)
+    let sign = Expr::NoEvent(Box::new(call(Func::Sign, y)));
+    bin(BinOp::Mul, sign, magnitude)
 }
 
 fn bin(op: BinOp, a: Expr, b: Expr) -> Expr {

@@ -145,6 +145,7 @@ fn eval_expr(e: &Expr, x: f64, y: f64, params: &[f64]) -> f64 {
         Expr::Unary(UnOp::Neg, a) => -go(a),
         Expr::Binary(op, a, b) => fold(*op, go(a), go(b)),
         Expr::Call(f, args) => f.eval(&args.iter().map(go).collect::<Vec<_>>()),
+        Expr::NoEvent(a) => go(a),
         other => panic!("unexpected {other:?}"),
     }
 }
