@@ -4,7 +4,7 @@
 
 mod equations_support;
 
-use bgc_compiler::ode_eval::{evaluate, initial_modes};
+use bgc_compiler::ode_eval::{self, evaluate, initial_modes};
 use equations_support::{assert_close, check_jacobian, compile, output, random_point, state};
 
 const QUARTER_CAR: &str = "
@@ -185,6 +185,45 @@ fn hydraulic_orifice_between_two_chambers() {
         assert_close(ev.derivatives[q2], q, "chamber 2");
         assert_close(ev.outputs[output(&sys, "q")], q, "orifice flow");
         check_jacobian(&sys, &pt, &modes);
+    }
+}
+
+/// A diode law given as f = e^e − 1 behind a flow source must be used as e = ln(1 + f)
+/// (LANGUAGE.md §3), with a warning at the law; a linear R in the same place, whose law
+/// reads the same both ways, warns of nothing.
+#[test]
+fn a_law_forced_into_the_other_causality_is_inverted_with_a_warning() {
+    let text = "model Diode {
+            param i0 = 1;
+            Sf src (f = i0); 1 j; R diode { f = exp(e) - 1 } R lin (r = 3); C cap (c = 1);
+            src -> j; j -> diode; j -> lin; j -> cap;
+            output e_d = diode.e;
+            output e_l = lin.e;
+        }";
+    let (sys, diags) = compile(text);
+    let warned: Vec<_> = diags.iter().filter(|d| d.code == "E011").collect();
+    assert_eq!(warned.len(), 1, "{diags:#?}");
+    assert!(
+        warned[0].message.contains("`diode`"),
+        "{}",
+        warned[0].message
+    );
+    let law = text.find("f = exp(e) - 1").expect("law in the text");
+    assert_eq!(
+        warned[0].primary.span.start as usize, law,
+        "the span is the law"
+    );
+    assert!(diags.iter().all(|d| d.code != "E004"), "{diags:#?}");
+    for i0 in [0.0, 0.5, 3.0, 20.0] {
+        let p = ode_eval::param_values(&sys, &[("i0".to_string(), i0)]).expect("params");
+        let x = ode_eval::initial_states(&sys, &p);
+        let ev = evaluate(&sys, 0.0, &x, &p, &[]);
+        assert_close(
+            ev.outputs[output(&sys, "e_d")],
+            (1.0 + i0).ln(),
+            "diode effort",
+        );
+        assert_close(ev.outputs[output(&sys, "e_l")], 3.0 * i0, "linear effort");
     }
 }
 

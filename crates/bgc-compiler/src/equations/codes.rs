@@ -21,3 +21,6 @@ pub const DIFFERENTIAL_NOT_INVERTIBLE: &str = "E008";
 pub const SINGULAR_LOOP: &str = "E009";
 /// A quantity read where the graph does not define it (e.g. `x.p` of an R).
 pub const UNDEFINED_QUANTITY: &str = "E010";
+/// An R law given in one form only, used inverted (symbolically) because causality
+/// needs the other form.
+pub const SYMBOLIC_INVERSION: &str = "E011";

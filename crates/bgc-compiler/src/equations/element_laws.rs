@@ -7,7 +7,7 @@ use super::codes;
 use super::context::{Ctx, Def, Origin, StateRef};
 use super::invert::invert;
 use super::storage::time_derivative;
-use crate::graph::{BondId, Element, ElementId, ElementKind, Expr, Law, Var};
+use crate::graph::{BinOp, BondId, Element, ElementId, ElementKind, Expr, Law, Var};
 use crate::ode::NodeId;
 
 /// Define every bond variable and signal of the graph.
@@ -205,6 +205,16 @@ fn dependent_without_inverse(
     );
 }
 
+/// Whether `expr` is `x`, `c·x`, `x·c` or `x/c` with `c` free of `x`.
+fn proportional(expr: &Expr, is_x: &impl Fn(&Expr) -> bool) -> bool {
+    let free = |e: &Expr| !mentions(e, is_x);
+    match expr {
+        Expr::Binary(BinOp::Mul, a, b) => (is_x(a) && free(b)) || (free(a) && is_x(b)),
+        Expr::Binary(BinOp::Div, a, b) => is_x(a) && free(b),
+        other => is_x(other),
+    }
+}
+
 /// Whether `expr` contains a leaf for which `is_leaf` holds.
 fn mentions(expr: &Expr, is_leaf: &impl Fn(&Expr) -> bool) -> bool {
     if is_leaf(expr) {
@@ -240,9 +250,32 @@ fn resistor(ctx: &mut Ctx<'_>, id: ElementId, element: &Element) {
         Expr::Flow(bond)
     };
     let is_output = |e: &Expr| *e == own_output;
+    let (have, need) = if output == Var::E {
+        ("f", "e")
+    } else {
+        ("e", "f")
+    };
     if let Some(inverse) = invert(&law.rhs, &is_output, inp.clone()) {
         let value = ctx.lower(&inverse, &element.name, law.span);
         ctx.define(out, Def::Explicit(value), Origin::Element(id));
+        // LANGUAGE.md §3: a law forced into the other causality is said so, even when
+        // the inverse is exact (it may not be the branch the author meant). A
+        // proportional law (the linear form `r`) reads the same both ways.
+        if proportional(&law.rhs, &is_output) {
+            return;
+        }
+        ctx.diags.push(
+            Diagnostic::warning(
+                codes::SYMBOLIC_INVERSION,
+                law.span,
+                format!(
+                    "the law of `{}` gives {have}, but causality needs its {need}: it is inverted symbolically",
+                    element.name
+                ),
+            )
+            .with_note(format!("causality gives `{}` its {have} and needs its {need}", element.name))
+            .with_hint(format!("add the law in the form `{need} = …` to use your own")),
+        );
         return;
     }
     // No clean inverse: `law.rhs(out) - input = 0`, solved for `out` at run time.
@@ -253,11 +286,6 @@ fn resistor(ctx: &mut Ctx<'_>, id: ElementId, element: &Element) {
     };
     let residual = ctx.dag.sub(law_value, input_value);
     ctx.define(out, Def::Implicit(residual), Origin::Element(id));
-    let (have, need) = if output == Var::E {
-        ("f", "e")
-    } else {
-        ("e", "f")
-    };
     ctx.diags.push(
         Diagnostic::warning(
             codes::NUMERIC_INVERSION,
