@@ -148,14 +148,30 @@ fn finite_time_blow_up_is_a_step_size_underflow_or_overflow() {
     // q̇ = q² from q = 1 blows up at t = 1: q = 1/(1 − t).
     let text = "model Blowup {\n    MSf feed (f = tank.q^2);\n    C tank (k = 1, q0 = 1);\n    feed -> tank;\n    output q = tank.q;\n}\n";
     let stopped = sim_fault(text, solver(2.0));
-    let cause = if stopped.message.contains("step size underflow") {
-        "step size underflow"
-    } else {
-        "tank.q"
-    };
-    let t = assert_stopped(&stopped, cause, 10);
+    // Either way the state that blows up is named: an underflow names the state
+    // changing fastest against its tolerance (q̇ = q² → ∞ is the only one).
+    let t = assert_stopped(&stopped, "`tank.q`", 10);
     assert!(
         (0.9..=1.0 + 1e-6).contains(&t),
+        "stopped at {t}: {}",
+        stopped.message
+    );
+}
+
+#[test]
+fn a_blow_up_beside_a_quiet_state_names_the_one_that_blows_up() {
+    // ṗ = p² from p = 1 escapes at t = 1 (p = 1/(1 − t)); the R–C beside it decays as
+    // e^{−t}, q(0) = 1, and must not be blamed.
+    let text = "model TwoStates {\n    MSe drive (e = body.p^2);\n    I body (m = 1, p0 = 1);\n    drive -> body;\n    0 node;\n    C tank (c = 1, q0 = 1);\n    R drain (r = 1);\n    node -> tank;\n    node -> drain;\n}\n";
+    let stopped = sim_fault(text, solver(2.0));
+    let t = assert_stopped(&stopped, "`body.p`", 10);
+    assert!(
+        !stopped.message.contains("tank.q"),
+        "blames the quiet state: {}",
+        stopped.message
+    );
+    assert!(
+        (0.99..=1.0 + 1e-6).contains(&t),
         "stopped at {t}: {}",
         stopped.message
     );

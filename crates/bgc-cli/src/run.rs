@@ -99,6 +99,14 @@ pub fn describe(err: &SimError, system: &ode::System, outputs: &[String]) -> Str
         SimError::NonFiniteOutput { output, value, .. } => {
             format!("output `{}` became {value}", name_of(outputs, *output, "?"))
         }
+        SimError::StepSizeUnderflow {
+            h, state: Some(i), ..
+        } if *i < states.len() => {
+            format!(
+                "step size underflow (h = {h:e}); state `{}` changes fastest there",
+                states[*i]
+            )
+        }
         SimError::StepSizeUnderflow { h, .. } => format!("step size underflow (h = {h:e})"),
         SimError::Chattering {
             root,

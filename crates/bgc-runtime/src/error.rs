@@ -8,8 +8,14 @@ pub enum SimError {
     NonFiniteDerivative { state: usize, value: f64, t: f64 },
     #[error("output {output} became {value} at t = {t}")]
     NonFiniteOutput { output: usize, value: f64, t: f64 },
+    /// `state`: the one changing fastest against its tolerance (|ẋ|/(atol + rtol·|x|))
+    /// where the run stopped, the likely culprit of a blow-up.
     #[error("step size underflow (h = {h:e}) at t = {t}")]
-    StepSizeUnderflow { t: f64, h: f64 },
+    StepSizeUnderflow {
+        t: f64,
+        h: f64,
+        state: Option<usize>,
+    },
     #[error(
         "guard {root} chatters at t = {t} ({count} events in {window:e} s) and no sliding motion exists"
     )]

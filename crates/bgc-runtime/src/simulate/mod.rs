@@ -268,8 +268,26 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         match self.last_cause {
             RejectCause::Newton => SimError::NewtonFailure { t },
             RejectCause::Singular => SimError::SingularMatrix { t },
-            RejectCause::Error => SimError::StepSizeUnderflow { t, h },
+            RejectCause::Error => SimError::StepSizeUnderflow {
+                t,
+                h,
+                state: self.fastest_state(),
+            },
         }
+    }
+
+    /// The state with the largest |ẋ|/(atol + rtol·|x|) at the current point (finite
+    /// values only; `None` without states).
+    fn fastest_state(&self) -> Option<usize> {
+        let (rtol, atol) = (self.tol.rtol, self.tol.atol);
+        self.x
+            .iter()
+            .zip(&self.f)
+            .map(|(x, f)| f.abs() / (atol + rtol * x.abs()))
+            .enumerate()
+            .filter(|(_, rate)| rate.is_finite())
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _)| i)
     }
 
     /// Collect the scheduled events strictly inside (t0, t_end), grouped by time.
