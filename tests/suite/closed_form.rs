@@ -372,3 +372,46 @@ fn a_dependent_inertia_without_inverse_follows_the_implicit_closed_form() {
         );
     }
 }
+
+#[test]
+fn freq_at_a_single_frequency_is_one_row_of_the_first_order_response() {
+    // R–C from the source to the capacitor voltage: H(jw) = 1/(1 + jwRC), RC = 1 s; at
+    // w = 2 rad/s, |H| = 1/sqrt(5) and the phase is −atan(2). `--from 2 --to 2
+    // --points 1` asks for that one row.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("one.csv");
+    let args = FreqArgs {
+        model: ModelArgs {
+            file: workspace_file("tests/data/freq/rc_lowpass.bg"),
+            model: None,
+            libs: Vec::new(),
+            stdlib: None,
+        },
+        input: "supply".into(),
+        output: "vc".into(),
+        from: 2.0,
+        to: 2.0,
+        points: 1,
+        params: Vec::new(),
+        out: Some(out.clone()),
+        plot: None,
+    };
+    commands::freq::run(&args).expect("a single frequency is a valid request");
+    let text = std::fs::read_to_string(&out).expect("the CSV");
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+        .collect();
+    assert_eq!(rows.len(), 1, "{text}");
+    let (w, magnitude, phase) = (rows[0][0], rows[0][1], rows[0][2]);
+    assert_eq!(w, 2.0);
+    assert!(
+        (magnitude - 1.0 / 5.0_f64.sqrt()).abs() < 1e-12,
+        "{magnitude}"
+    );
+    assert!(
+        (phase + 2.0_f64.atan().to_degrees()).abs() < 1e-10,
+        "{phase}"
+    );
+}

@@ -26,9 +26,15 @@ use crate::run::output_names;
 const HOOK: &str = "__bgc_freq_input";
 
 pub fn run(args: &FreqArgs) -> Result<(), CliError> {
-    if !(args.from > 0.0 && args.to > args.from && args.from.is_finite() && args.to.is_finite()) {
+    // One frequency may be asked as --from W --to W --points 1.
+    let single = args.points == 1 && args.to == args.from;
+    if !(args.from > 0.0
+        && (args.to > args.from || single)
+        && args.from.is_finite()
+        && args.to.is_finite())
+    {
         return Err(CliError::usage(format!(
-            "need 0 < --from < --to, got --from {} --to {}",
+            "need 0 < --from < --to (or --from = --to with --points 1), got --from {} --to {}",
             args.from, args.to
         )));
     }
