@@ -61,3 +61,12 @@ fn coulomb_friction_through_sign_stops_and_sticks() {
         assert!((x - x_exact).abs() < 1e-8, "x({t}) = {x} vs {x_exact}");
     }
 }
+
+#[test]
+fn a_loop_whose_condition_reads_its_unknown_takes_the_branch_of_the_solution() {
+    // k = 3 while f < 0: v_C = −(1 − e^{−t/3}) (the f ≥ 0 branch would give e^{−t}).
+    let worst = worst_error("tests/data/switching/kink_loop.bg", "vc", |t| {
+        -(1.0 - (-t / 3.0).exp())
+    });
+    assert!(worst < 1e-8, "max |v_C − closed form| = {worst}");
+}

@@ -9,6 +9,8 @@ use super::dag::{Dag, FastMap, children};
 use super::derive::derive;
 use super::rebuild::rebuild;
 use super::sort::{Rows, components};
+use crate::graph::BinOp::{Add, Div, Mul, Pow, Sub};
+use crate::graph::{Func, UnOp};
 use crate::ode::{Node, NodeId};
 
 /// Loops with more tearing variables than this go to Newton even when affine: the
@@ -73,9 +75,15 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &Rows, members: &[u32]) -> Vec<Block>
             UnknownKind::Derivative(_) | UnknownKind::DependentState(_)
         )
     });
+    // Constant partials are not enough: a tear read by a condition, a comparison or a
+    // step function (sign, floor, ceil) has a zero derivative but is no affine term,
+    // and setting it to 0 to take the offsets would pick one branch for good.
     let affine = jacobian
         .iter()
-        .all(|&entry| !reads_any(&ctx.dag, entry, &tears));
+        .all(|&entry| !reads_any(&ctx.dag, entry, &tears))
+        && residuals
+            .iter()
+            .all(|&r| !reads_through_a_step(&ctx.dag, r, &tears));
     let mut blocks = Vec::with_capacity(members.len());
     if affine && tears.len() <= MAX_SYMBOLIC_TEARS {
         let zeros: FastMap<u32, NodeId> = tears.iter().map(|&t| (t, ctx.dag.zero())).collect();
@@ -242,6 +250,31 @@ fn reads_any(dag: &Dag, root: NodeId, vars: &[u32]) -> bool {
             Node::Var(v) if vars.contains(&v) => return true,
             node => stack.extend(children(node)),
         }
+    }
+    false
+}
+
+/// Whether `root` reads one of `vars` where its value jumps: in an `if` condition, a
+/// comparison, `and`/`or`/`not`, or `sign`/`floor`/`ceil`.
+fn reads_through_a_step(dag: &Dag, root: NodeId, vars: &[u32]) -> bool {
+    let mut seen: FastMap<NodeId, ()> = FastMap::default();
+    let mut stack = vec![root];
+    while let Some(id) = stack.pop() {
+        if seen.insert(id, ()).is_some() {
+            continue;
+        }
+        let step_input = match dag.node(id) {
+            Node::If(c, _, _) => Some(c),
+            Node::Binary(op, _, _) if !matches!(op, Add | Sub | Mul | Div | Pow) => Some(id),
+            Node::Unary(UnOp::Not, a) | Node::Call1(Func::Sign | Func::Floor | Func::Ceil, a) => {
+                Some(a)
+            }
+            _ => None,
+        };
+        if step_input.is_some_and(|input| reads_any(dag, input, vars)) {
+            return true;
+        }
+        stack.extend(children(dag.node(id)));
     }
     false
 }
