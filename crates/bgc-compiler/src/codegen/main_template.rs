@@ -103,6 +103,9 @@ fn describe(err: &SimError) -> String {
             format!("the derivative of state `{}` became {value}", name(&STATE_NAMES, *state))
         }
         SimError::NonFiniteOutput { output, value, .. } => format!("output `{}` became {value}", name(&OUTPUT_NAMES, *output)),
+        SimError::StepSizeUnderflow { h, state: Some(i), .. } if *i < STATE_NAMES.len() => {
+            format!("step size underflow (h = {h:e}); state `{}` changes fastest there", STATE_NAMES[*i])
+        }
         SimError::StepSizeUnderflow { h, .. } => format!("step size underflow (h = {h:e})"),
         SimError::Chattering { root, count, window, .. } => format!(
             "event `{}` chatters ({count} events in {window:e} s) and no sliding motion exists",
