@@ -105,10 +105,7 @@ pub(super) fn run<R: Regs + ?Sized>(plan: &Plan, r: &mut R, solver: &mut Solver)
                 range_of(plan, i, r.slice());
                 continue;
             }
-            Step::Arm(i) => {
-                arm_of(plan, i, r);
-                continue;
-            }
+            Step::Arm(i) => arm_of(plan, i, r),
             Step::Newton(block) => {
                 solver.newton(block, r.slice());
                 continue;
@@ -130,16 +127,17 @@ impl Solver {
     }
 }
 
-/// The taken arm of `plan.arms[i]`, out of line: a branch in the loop above would
-/// cost every step of every program an instruction (measured), a call costs only
-/// the programs with such arms.
+/// The select `plan.arms[i]`, its taken arm's code run first, out of line: a
+/// branch in the loop above would cost every step of every program an instruction
+/// (measured), a call costs only the programs with such arms. The select's value is
+/// the next step's `x`.
 #[inline(never)]
-fn arm_of<R: Regs + ?Sized>(plan: &Plan, i: u32, r: &mut R) {
+fn arm_of<R: Regs + ?Sized>(plan: &Plan, i: u32, r: &mut R) -> f64 {
     let arm = &plan.arms[i as usize];
-    let code = if r.get(arm.c) != 0.0 {
-        &arm.then_code
+    let (code, pick) = if r.get(arm.c) != 0.0 {
+        (&arm.then_code, arm.a)
     } else {
-        &arm.else_code
+        (&arm.else_code, arm.b)
     };
     let mut x = 0.0;
     for step in code {
@@ -149,6 +147,7 @@ fn arm_of<R: Regs + ?Sized>(plan: &Plan, i: u32, r: &mut R) {
             }
         });
     }
+    put(r, arm.d, r.get(pick))
 }
 
 /// Range `i` of `plan`, out of line.

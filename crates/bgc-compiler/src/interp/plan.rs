@@ -47,7 +47,11 @@ pub(super) enum Op {
     /// `Plan::ranges[i]`.
     Range(u32),
     /// `Plan::arms[i]`: the code of a select's arms, the taken one run (see [`lazy`]).
-    Arm(u32),
+    /// The select writing `d` as well.
+    Arm {
+        i: u32,
+        d: Reg,
+    },
 }
 
 /// Registers `start, start + step, …` of one operand across a range.
@@ -114,13 +118,17 @@ impl Range {
     }
 }
 
-/// What only one operand of a select reads: `then_code` when `r[c] != 0` (NaN
-/// included, as `Select` reads it), else `else_code`. Run just before the select.
+/// A select `d = if r[c] != 0 { r[a] } else { r[b] }` (NaN takes `a`) with what only
+/// one of its operands reads: `then_code` runs before `a` is read, `else_code` before
+/// `b`, and only the one taken.
 #[derive(Clone, Debug)]
 pub(super) struct Arm {
     pub c: Reg,
     pub then_code: Vec<Step>,
+    pub a: Reg,
     pub else_code: Vec<Step>,
+    pub b: Reg,
+    pub d: Reg,
 }
 
 /// A program as the interpreter runs it.

@@ -235,7 +235,7 @@ pub(super) enum Step {
     },
     /// `Plan::ranges[i]`; leaves `x` unset.
     Range(u32),
-    /// Run the taken arm of `Plan::arms[i]`; leaves `x` unset.
+    /// The select `Plan::arms[i]`, running its taken arm first.
     Arm(u32),
     /// Solve Newton block `block`; leaves `x` unset.
     Newton(u32),
@@ -248,7 +248,10 @@ pub(super) fn compile(ops: &[Op]) -> Vec<Step> {
         .map(|op| {
             let step = match *op {
                 Op::Range(i) => Step::Range(i),
-                Op::Arm(i) => Step::Arm(i),
+                Op::Arm { i, d } => {
+                    prev = Some(d);
+                    return Step::Arm(i);
+                }
                 Op::One(Instr::Newton { block }) => Step::Newton(block),
                 Op::One(ins) => {
                     let step = with_previous(ins, prev).unwrap_or_else(|| plain(ins));

@@ -84,7 +84,7 @@ fn read_counts(plan: &Plan) -> Vec<u32> {
                 let g = plan.ranges[g as usize];
                 (0..g.n).map(|j| g.at(j)).collect()
             }
-            Op::Arm(_) => unreachable!("arms are made after fusing"),
+            Op::Arm { .. } => unreachable!("arms are made after fusing"),
         };
         for ins in instrs {
             let (kind, d, s) = split(ins);

@@ -32,7 +32,7 @@ pub(super) fn lazy(plan: &mut Plan) {
                     outside.extend_from_slice(&s[..arity(kind)]);
                 }
             }
-            Op::Arm(_) => return,
+            Op::Arm { .. } => return,
         }
     }
     if !code.iter().any(|i| matches!(i, Instr::Select { .. })) {
@@ -71,14 +71,19 @@ pub(super) fn lazy(plan: &mut Plan) {
         };
         if arms.owner[k].is_none() {
             match (arms.arms.get(&k), code[k]) {
-                (Some([then_arm, else_arm]), Instr::Select { c, .. }) if calls(k) => {
-                    ops.push(Op::Arm(plan.arms.len() as u32));
+                (Some([then_arm, else_arm]), Instr::Select { d, c, a, b }) if calls(k) => {
+                    ops.push(Op::Arm {
+                        i: plan.arms.len() as u32,
+                        d,
+                    });
                     plan.arms.push(Arm {
                         c,
                         then_code: steps(inside(&code, &arms, then_arm)),
+                        a,
                         else_code: steps(inside(&code, &arms, else_arm)),
+                        b,
+                        d,
                     });
-                    ops.push(Op::One(code[k]));
                 }
                 // Arms that only compute run unconditionally, in program order.
                 (Some(_), _) => ops.extend(inside(&code, &arms, &[k]).into_iter().map(Op::One)),

@@ -339,7 +339,11 @@ fn select_arms_that_call_run_only_when_taken() {
         // The `then` arm holds the product and the cos, the `else` arm its product.
         assert_eq!(p.arms[0].then_code.len(), 2);
         assert_eq!(p.arms[0].else_code.len(), 1);
-        assert!(p.ops.iter().any(|op| matches!(op, Op::Arm(0))));
+        assert!(p.ops.iter().any(|op| matches!(op, Op::Arm { i: 0, .. })));
+        assert!(
+            (p.ops.iter()).all(|op| !matches!(op, Op::One(Instr::Select { .. }))),
+            "the arm op is the select"
+        );
         assert!(
             (p.ops.iter()).all(|op| !matches!(op, Op::One(Instr::Call1 { .. }))),
             "the cos left the step list"
