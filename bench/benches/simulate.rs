@@ -10,7 +10,7 @@ fn main() {
 }
 
 fn time_simulation<S: System>(bencher: Bencher, case: Case, make: impl Fn() -> S) {
-    let opts = options(&case.system().experiment, None);
+    let opts = options(&case.system(), None);
     bencher.bench_local(|| {
         let mut sys = make();
         let trace = simulate(&mut sys, &opts, &mut |_| {});

@@ -45,9 +45,10 @@ pub fn interpreter(sys: &ode::System) -> Program {
 }
 
 /// Runtime options as `bgc sim FILE` chooses them without flags: the runtime's
-/// defaults, then the model's `experiment`, with `solver` replacing the model's choice
-/// when given.
-pub fn options(experiment: &ode::Experiment, solver: Option<SolverKind>) -> Options {
+/// defaults, then the model's `experiment` (at the params' defaults), with `solver`
+/// replacing the model's choice when given.
+pub fn options(sys: &ode::System, solver: Option<SolverKind>) -> Options {
+    let experiment = bgc_compiler::settings::settings(sys, &[]).expect("no overrides");
     let mut opts = Options::default();
     opts.t0 = experiment.start.unwrap_or(opts.t0);
     opts.t_end = experiment.stop.unwrap_or(opts.t_end);

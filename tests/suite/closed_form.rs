@@ -38,8 +38,8 @@ pub(crate) fn simulate(
     overrides: &[(String, f64)],
     solver: &SolverArgs,
 ) -> Trace {
-    let options = run::options(&system.experiment, solver).expect("valid solver settings");
     let mut program = Program::new(system, overrides).expect("valid overrides");
+    let options = run::options(program.settings(), solver).expect("valid solver settings");
     let trace = bgc_runtime::simulate(&mut program, &options, &mut |_| {});
     if let Err(err) = &trace.status {
         panic!("{} failed: {err:?}", system.name);

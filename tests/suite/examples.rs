@@ -73,9 +73,9 @@ fn every_model_simulates_its_experiment_to_the_end() {
             .map(|file| {
                 scope.spawn(move || {
                     let (system, _) = compile(file);
-                    let options = bgc_cli::run::options(&system.experiment, &no_flags())
-                        .expect("the model's experiment is valid");
                     let mut program = Program::new(&system, &[]).expect("no overrides");
+                    let options = bgc_cli::run::options(program.settings(), &no_flags())
+                        .expect("the model's experiment is valid");
                     let trace = bgc_runtime::simulate(&mut program, &options, &mut |_| {});
                     match &trace.status {
                         Ok(()) if trace.t.last() == Some(&options.t_end) => None,

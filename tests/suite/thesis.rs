@@ -3,7 +3,6 @@
 
 use bgc_cli::args::SolverArgs;
 use bgc_cli::commands::sweep::{self, Parallel};
-use bgc_cli::run;
 use bgc_runtime::Trace;
 
 use crate::closed_form::{build_model, column, passive_transmissibility, simulate};
@@ -158,13 +157,13 @@ fn semiactive_sweep_is_the_serial_runs_in_grid_order_and_passive_at_ratio_one() 
     // start when the amplitude window (the last 20 %, 8–10 s ≥ one period at r = 0.5)
     // opens.
     let system = build_model("models/sdof_semiactive.bg");
-    let options = run::options(&system.experiment, &SolverArgs::default()).expect("options");
     let ratios = [0.5, 1.0, 1.5, 2.0, 3.0];
     let axes = vec![
         ("force_ratio".to_string(), vec![1.0, 0.1]),
         ("freq_ratio".to_string(), ratios.to_vec()),
     ];
     let grid = sweep::grid(&axes);
+    let options = sweep::grid_options(&system, &grid, &SolverArgs::default()).expect("options");
     let parallel = sweep::run_grid(&system, &options, &grid, Parallel::Yes);
     let serial = sweep::run_grid(&system, &options, &grid, Parallel::No);
     assert_eq!(parallel, serial, "parallel and serial sweeps differ");

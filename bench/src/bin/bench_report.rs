@@ -55,7 +55,7 @@ fn solver_table() {
             }
         };
         for solver in SOLVERS {
-            let mut opts = options(&sys.experiment, Some(solver));
+            let mut opts = options(&sys, Some(solver));
             opts.timeout = Some(Duration::from_secs(20));
             let mut last: Option<(Stats, String)> = None;
             let (min, median) = min_median(|| {
@@ -127,7 +127,7 @@ fn simulation(
     case: Case,
     make: &mut dyn FnMut() -> Box<dyn System>,
 ) -> (Duration, Duration, Stats) {
-    let opts = options(&case.system().experiment, None);
+    let opts = options(&case.system(), None);
     let mut stats = None;
     let (min, median) = min_median(|| {
         let mut sys = make();
@@ -212,7 +212,7 @@ fn backend_tables() {
             ),
             None => ("not built".to_string(), "—".to_string()),
         };
-        let solver = options(&sys.experiment, None).solver.name();
+        let solver = options(&sys, None).solver.name();
         println!(
             "| {} ({solver}) | {} | {} | {} / {} | {g_cell} | {} / {} | {} | {g_ratio} |",
             case.name(),

@@ -41,7 +41,7 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let opts = options(&case.system().experiment, None);
+    let opts = options(&case.system(), None);
     let mut wall = Vec::with_capacity(runs);
     let mut cpu = Vec::with_capacity(runs);
     let mut last = None;

@@ -233,7 +233,7 @@ mod run_tests {
             relations: vec![],
             jacobian: None,
             experiment: Experiment {
-                stop: Some(1.0),
+                stop: Some(NodeId(0)),
                 ..Experiment::default()
             },
         }

@@ -11,8 +11,9 @@ use crate::args::SolverArgs;
 use crate::error::CliError;
 use crate::output::{Incomplete, Table};
 
-/// Options: the runtime's defaults, then the model's `experiment`, then the flags.
-pub fn options(experiment: &ode::Experiment, args: &SolverArgs) -> Result<Options, CliError> {
+/// Options: the runtime's defaults, then the model's `experiment` (evaluated for the
+/// run's params: `Program::settings`, `bgc_compiler::settings`), then the flags.
+pub fn options(experiment: &ode::Settings, args: &SolverArgs) -> Result<Options, CliError> {
     let mut opts = Options::default();
     opts.t0 = experiment.start.unwrap_or(opts.t0);
     opts.t_end = args.t_end.or(experiment.stop).unwrap_or(opts.t_end);
@@ -235,12 +236,12 @@ mod tests {
 
     #[test]
     fn flags_override_the_experiment() {
-        let experiment = ode::Experiment {
+        let experiment = ode::Settings {
             stop: Some(5.0),
             interval: Some(0.01),
             solver: Some("bdf".into()),
             rtol: Some(1e-8),
-            ..ode::Experiment::default()
+            ..ode::Settings::default()
         };
         let opts = options(&experiment, &SolverArgs::default()).unwrap();
         assert_eq!(
@@ -259,7 +260,7 @@ mod tests {
 
     #[test]
     fn bad_settings_are_usage_errors() {
-        let exp = ode::Experiment::default();
+        let exp = ode::Settings::default();
         let bad = |args: SolverArgs| options(&exp, &args).unwrap_err().code;
         assert_eq!(
             bad(SolverArgs {

@@ -512,3 +512,149 @@ fn an_unwritable_output_names_the_file_asked_for_not_a_temporary() {
         assert!(!err.contains("cannot write the plot: cannot"), "{err}");
     }
 }
+
+/// A tank filled at a unit rate, q(t) = t exactly, whose experiment reads params:
+/// `stop = T` (or `T2 = 2*T`), `interval = T/100`.
+const RAMP: &str = "\
+/// A tank filled at a unit rate.
+model Ramp {
+    param T = 2;
+    param T2 = 2*T;
+    Sf src (f = 1);
+    C tank (c = 1);
+    src -> tank;
+    output q = tank.q;
+    experiment { stop = STOP; interval = T/100; tolerance = 1e-10; }
+}
+";
+
+fn ramp(stop: &str) -> String {
+    RAMP.replace("STOP", stop)
+}
+
+/// Checks a run of the ramp that should stop at `t_end` with 100 intervals: 101 rows
+/// t = k·t_end/100 (k = 0…100) under the `t,q` header, and q = t on each.
+fn assert_ramp_run(csv: &str, t_end: f64) {
+    assert_eq!(csv.lines().next(), Some("t,q"), "{csv}");
+    let data = rows(csv);
+    assert_eq!(data.len(), 101, "{csv}");
+    for (k, row) in data.iter().enumerate() {
+        let t = k as f64 * t_end / 100.0;
+        assert!(
+            (row[0] - t).abs() < 1e-12 * t_end,
+            "row {k}: {row:?}, t = {t}"
+        );
+        assert!((row[1] - row[0]).abs() < 1e-8, "q = t fails: {row:?}");
+    }
+    assert_eq!(data[100][0], t_end, "the last row is not at the end time");
+}
+
+#[test]
+fn experiment_settings_follow_param_overrides() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "ramp.bg", &ramp("T"));
+    // The defaults first: T = 2.
+    let out = bgc(tmp.path(), &["sim", "ramp.bg"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_ramp_run(&stdout(&out), 2.0);
+    // `stop = T; interval = T/100` follow `--param T=4`: to t = 4 in steps of 0.04.
+    let out = bgc(
+        tmp.path(),
+        &["sim", "ramp.bg", "--param", "T=4", "-o", "out.csv"],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(tmp.path().join("out.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 102, "a header and 101 rows: {csv}");
+    assert_ramp_run(&csv, 4.0);
+    // The flags still win over the experiment block.
+    let out = bgc(
+        tmp.path(),
+        &[
+            "sim",
+            "ramp.bg",
+            "--param",
+            "T=4",
+            "--t-end",
+            "1",
+            "--interval",
+            "0.5",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let times: Vec<f64> = rows(&stdout(&out)).iter().map(|r| r[0]).collect();
+    assert_eq!(times, [0.0, 0.5, 1.0]);
+}
+
+#[test]
+fn a_setting_from_a_derived_param_follows_its_source() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "ramp.bg", &ramp("T2"));
+    // T2 = 2·T: with T = 3 the run ends at 6, sampled every T/100 = 0.03, so 201 rows.
+    let out = bgc(tmp.path(), &["sim", "ramp.bg", "--param", "T=3"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let data = rows(&stdout(&out));
+    assert_eq!(data.len(), 201);
+    assert_eq!(data[200][0], 6.0);
+    assert!((data[200][1] - 6.0).abs() < 1e-8, "{:?}", data[200]);
+    assert!((data[1][0] - 0.03).abs() < 1e-15, "{:?}", data[1]);
+}
+
+#[test]
+fn an_overridden_setting_out_of_range_is_a_usage_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "ramp.bg", &ramp("T"));
+    let out = bgc(tmp.path(), &["sim", "ramp.bg", "--param", "T=-1"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("the end time (-1) must be after the start time (0)"),
+        "{}",
+        stderr(&out)
+    );
+    // In a sweep, the point is named, and no run starts.
+    let out = bgc(
+        tmp.path(),
+        &["sweep", "ramp.bg", "--param", "T=1,-2", "-o", "sweep.csv"],
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("at T=-2: the end time (-2) must be after the start time (0)"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!tmp.path().join("sweep.csv").exists());
+    // A setting that reads time is a model error with its span.
+    write(tmp.path(), "timed.bg", &ramp("t"));
+    let out = bgc(tmp.path(), &["sim", "timed.bg"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("the experiment setting `stop` must be constant, but reads time")
+            && stderr(&out).contains("timed.bg:9:25"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn each_sweep_point_runs_to_its_own_stop() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "ramp.bg", &ramp("T"));
+    let out = bgc(
+        tmp.path(),
+        &["sweep", "ramp.bg", "--param", "T=1,2", "-o", "-"],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let csv = stdout(&out);
+    assert_eq!(csv.lines().next(), Some("T,q_amplitude,q_max_abs"));
+    let data = rows(&csv);
+    assert_eq!(data.len(), 2, "{csv}");
+    for (row, t_end) in data.iter().zip([1.0, 2.0]) {
+        // q = t: max |q| is q(T) = T, and over the last 20% (t ≥ 0.8 T, samples every
+        // T/100) half the rise is (T − 0.8 T)/2 = 0.1 T, or one sample less, 0.095 T.
+        assert_eq!(row[0], t_end);
+        assert!((row[2] - t_end).abs() < 1e-8, "{row:?}");
+        assert!(
+            row[1] > 0.095 * t_end - 1e-8 && row[1] < 0.1 * t_end + 1e-8,
+            "{row:?}"
+        );
+    }
+}

@@ -144,7 +144,7 @@ fn example_models() -> Vec<Case> {
             };
             let (_, _, system) = pipeline::build(&args)
                 .unwrap_or_else(|e| panic!("{}: does not compile: {e:?}", file.display()));
-            let options = experiment_options(&system.experiment);
+            let options = experiment_options(&system);
             Case {
                 name,
                 system,
@@ -156,7 +156,8 @@ fn example_models() -> Vec<Case> {
 }
 
 /// The model's experiment settings (as `bgc sim` reads them), with the end time capped.
-fn experiment_options(experiment: &ode::Experiment) -> Options {
+fn experiment_options(system: &ode::System) -> Options {
+    let experiment = bgc_compiler::settings::settings(system, &[]).expect("no overrides");
     let mut opts = Options::default();
     opts.t0 = experiment.start.unwrap_or(opts.t0);
     opts.t_end = experiment.stop.unwrap_or(opts.t_end).min(T_END_CAP);
@@ -407,7 +408,7 @@ fn random_case(i: u64, root: &Path) -> Option<Case> {
     let system = compile_text(&text)?;
     let args = if in_block {
         // What `bgc sim` would run: the block, read back from the compiled model.
-        options = experiment_options(&system.experiment);
+        options = experiment_options(&system);
         assert_eq!(options.solver, random_options(i).solver, "{name}:\n{text}");
         Vec::new()
     } else {
@@ -533,4 +534,64 @@ fn a_newton_failure_in_the_compiled_backend_names_its_loop() {
     // 0, 0.01, …, 0.49 at least: the run got to the root's end before stopping.
     assert!(csv_c.lines().count() >= 52, "{csv_c}");
     assert!(csv_i == csv_c, "the CSVs differ:\n{csv_i}\n---\n{csv_c}");
+}
+
+#[test]
+fn compiled_experiment_settings_follow_param_overrides() {
+    if !cargo_available() {
+        println!("skipped: `cargo` is not on the PATH, so the compiled backend cannot build");
+        return;
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bgc-compiled-settings");
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("ramp.bg");
+    // q(t) = t; `stop = T2 = 2·T`, `interval = T/100`.
+    let text = "model Ramp {\n    param T = 2;\n    param T2 = 2*T;\n    Sf src (f = 1);\n    C tank (c = 1);\n    src -> tank;\n    output q = tank.q;\n    experiment { stop = T2; interval = T/100; tolerance = 1e-10; }\n}\n";
+    std::fs::write(&model, text).unwrap();
+    let times = |csv: &str| -> Vec<f64> {
+        (csv.lines().skip(1))
+            .map(|l| l.split(',').next().unwrap().parse().unwrap())
+            .collect()
+    };
+    // With T = 3: to t = 6 every 0.03, so 201 rows; the same from both backends.
+    let mut csvs = Vec::new();
+    for backend in ["interp", "compiled"] {
+        let out = dir.join(format!("{backend}.csv"));
+        let result = Command::new(env!("CARGO_BIN_EXE_bgc"))
+            .arg("sim")
+            .arg(&model)
+            .args(["--param", "T=3", "--backend", backend, "-o"])
+            .arg(&out)
+            .env("BGC_CACHE_DIR", cache_dir())
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert_eq!(result.status.code(), Some(0), "{backend}: {stderr}");
+        let csv = std::fs::read_to_string(&out).unwrap();
+        let t = times(&csv);
+        assert_eq!(t.len(), 201, "{backend}: {csv}");
+        assert_eq!(t[200], 6.0, "{backend}");
+        assert!((t[1] - 0.03).abs() < 1e-15, "{backend}: {}", t[1]);
+        csvs.push(csv);
+    }
+    assert!(csvs[0] == csvs[1], "the backends' CSVs differ");
+    // The generated binary on its own, given only `--param`: it evaluates the block
+    // after the override itself (T = 0.5: to t = T2 = 1 every 0.005, 201 rows).
+    let system = compile_text(text).expect("the ramp compiles");
+    let runtime = workspace_root().join("crates/bgc-runtime");
+    let args = ["--param", "T=0.5"].map(String::from);
+    let run = bgc_cli::compiled::run_compiled(&system, &args, &cache_dir(), &runtime).unwrap();
+    assert_eq!(run.exit_code, 0, "{}", run.stderr);
+    let t = times(&run.csv);
+    assert_eq!((t.len(), t[200]), (201, 1.0), "{}", run.csv);
+    // A stop made non-positive by the override is the binary's usage error.
+    let args = ["--param", "T=-1"].map(String::from);
+    let run = bgc_cli::compiled::run_compiled(&system, &args, &cache_dir(), &runtime).unwrap();
+    assert_eq!(run.exit_code, 2, "{}", run.stderr);
+    assert!(
+        run.stderr
+            .contains("the end time (-2) must be after the start time (0)"),
+        "{}",
+        run.stderr
+    );
 }

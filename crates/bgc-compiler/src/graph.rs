@@ -200,16 +200,18 @@ pub struct Instance {
 }
 
 /// The `experiment { … }` block, converted to SI and checked; absent settings are None.
+/// Numeric settings stay expressions of constants and params (evaluated only after
+/// `--param` overrides, as derived params are).
 #[derive(Clone, Debug, Default)]
 pub struct Experiment {
-    pub start: Option<f64>,
-    pub stop: Option<f64>,
-    pub interval: Option<f64>,
+    pub start: Option<Expr>,
+    pub stop: Option<Expr>,
+    pub interval: Option<Expr>,
     /// As written: "dopri5", "rosenbrock23", "radau5", "rk4", "bdf", "auto", …
     pub solver: Option<String>,
-    pub rtol: Option<f64>,
-    pub atol: Option<f64>,
-    pub max_step: Option<f64>,
+    pub rtol: Option<Expr>,
+    pub atol: Option<Expr>,
+    pub max_step: Option<Expr>,
 }
 
 /// A resolved expression. Tree-shaped here; `equations` turns it into a shared DAG.

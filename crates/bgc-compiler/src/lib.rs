@@ -17,6 +17,7 @@ pub mod interp;
 mod memory_world;
 pub mod ode;
 pub mod ode_eval;
+pub mod settings;
 pub mod stdlib;
 mod world;
 

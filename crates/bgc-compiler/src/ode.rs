@@ -179,9 +179,24 @@ pub struct JacEntry {
     pub value: NodeId,
 }
 
-/// Experiment settings after defaults from the model; all SI.
+/// The model's `experiment` block. Each numeric setting is a node that reads only
+/// constants and params, so it follows `--param` overrides as a derived param does;
+/// [`crate::settings`] evaluates it for one set of param values.
 #[derive(Clone, Debug, Default)]
 pub struct Experiment {
+    pub start: Option<NodeId>,
+    pub stop: Option<NodeId>,
+    pub interval: Option<NodeId>,
+    pub solver: Option<String>,
+    pub rtol: Option<NodeId>,
+    pub atol: Option<NodeId>,
+    pub max_step: Option<NodeId>,
+}
+
+/// The experiment's settings evaluated for one set of param values; all SI, `None`
+/// where the model gives none.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Settings {
     pub start: Option<f64>,
     pub stop: Option<f64>,
     pub interval: Option<f64>,

@@ -4,7 +4,7 @@
 mod interp_support;
 
 use bgc_compiler::interp::{ParamError, Program};
-use bgc_compiler::ode::{BinOp, Func};
+use bgc_compiler::ode::{self, BinOp, Func, Node, NodeId};
 use bgc_runtime::{Crossing, Options, SolverKind, System, simulate};
 use interp_support::{Builder, cubic_loop, linear_loop, oscillator, switched};
 
@@ -248,4 +248,63 @@ fn constants_fold_and_param_only_values_leave_the_rhs() {
     let mut p = Program::new(&b.finish(), &[]).unwrap();
     assert_eq!(rhs(&mut p, 0.0, &[1.0]), [6.0 * 1.0 + 0.5_f64.sin() * 1.0]);
     assert_eq!(p.lowered().rhs.len(), 2, "{:?}", p.lowered().rhs);
+}
+
+#[test]
+fn experiment_settings_are_evaluated_after_the_overrides() {
+    // The oscillator's params in order: m, k, zeta, c = 2ζ√(km) (derived), q0.
+    // Settings: start = zeta, stop = 10·c, interval = m/100, rtol = 1e-6·k.
+    let mut sys = oscillator();
+    let mut node = |n: Node| {
+        sys.nodes.push(n);
+        NodeId(sys.nodes.len() as u32 - 1)
+    };
+    let (m, k, zeta, c) = (
+        node(Node::Param(0)),
+        node(Node::Param(1)),
+        node(Node::Param(2)),
+        node(Node::Param(3)),
+    );
+    let (ten, hundred, micro) = (
+        node(Node::Const(10.0)),
+        node(Node::Const(100.0)),
+        node(Node::Const(1e-6)),
+    );
+    let stop = node(Node::Binary(BinOp::Mul, ten, c));
+    let interval = node(Node::Binary(BinOp::Div, m, hundred));
+    let rtol = node(Node::Binary(BinOp::Mul, micro, k));
+    sys.experiment = ode::Experiment {
+        start: Some(zeta),
+        stop: Some(stop),
+        interval: Some(interval),
+        rtol: Some(rtol),
+        solver: Some("rk4".into()),
+        ..ode::Experiment::default()
+    };
+    let check = |overrides: &[(String, f64)],
+                 (start, stop, interval, rtol): (f64, f64, f64, f64)| {
+        let program = Program::new(&sys, overrides).unwrap();
+        let s = program.settings();
+        assert!(close(s.start.unwrap(), start, 1e-15), "{s:?}");
+        assert!(close(s.stop.unwrap(), stop, 1e-15), "{s:?}");
+        assert!(close(s.interval.unwrap(), interval, 1e-15), "{s:?}");
+        assert!(close(s.rtol.unwrap(), rtol, 1e-15), "{s:?}");
+        assert_eq!(
+            (s.atol, s.max_step, s.solver.as_deref()),
+            (None, None, Some("rk4"))
+        );
+        // The same values without building a program (what `bgc sweep` checks first).
+        assert_eq!(
+            &bgc_compiler::settings::settings(&sys, overrides).unwrap(),
+            s
+        );
+    };
+    // Defaults: c = 2·0.1·√16 = 0.8, so stop = 8; interval = 2/100; rtol = 8e-6.
+    check(&[], (0.1, 8.0, 0.02, 8e-6));
+    // zeta = 0.5, m = 0.5: c = 2·0.5·√4 = 2, so stop = 20; interval = 0.005.
+    let overrides = [("zeta".to_string(), 0.5), ("m".to_string(), 0.5)];
+    check(&overrides, (0.5, 20.0, 0.005, 8e-6));
+    // Overriding the derived param itself is refused as `Program::new` refuses it.
+    let err = bgc_compiler::settings::settings(&sys, &[("c".to_string(), 1.0)]).unwrap_err();
+    assert!(matches!(err, ParamError::NotOverridable { .. }), "{err}");
 }

@@ -143,7 +143,14 @@ fn linearize_system(
     input: &str,
 ) -> Result<Linear, CliError> {
     // The same check `sim` makes, so a mistyped --param is a usage error here too.
-    Program::new(system, &args.params).map_err(|e| CliError::usage(e.to_string()))?;
+    let program = Program::new(system, &args.params).map_err(|e| CliError::usage(e.to_string()))?;
+    // `start = …` may read params, so it is the overridden run's start.
+    let t = program.settings().start.unwrap_or(0.0);
+    if !t.is_finite() {
+        return Err(CliError::usage(format!(
+            "the experiment's start time must be a finite number, got {t}"
+        )));
+    }
     let names = output_names(system, output_count(system));
     let Some(output) = names.iter().position(|n| *n == args.output) else {
         let listing = if names.is_empty() {
@@ -161,7 +168,7 @@ fn linearize_system(
         overrides: &args.params,
         input,
         output,
-        t: system.experiment.start.unwrap_or(0.0),
+        t,
         x: None,
     })
     .map_err(CliError::usage)

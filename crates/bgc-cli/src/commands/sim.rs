@@ -19,7 +19,6 @@ use crate::run;
 
 pub fn run(args: &SimArgs) -> Result<(), CliError> {
     let (_session, _graph, system) = pipeline::build(&args.model)?;
-    let mut options = run::options(&system.experiment, &args.solver)?;
     let plot_to = args
         .plot
         .as_ref()
@@ -28,11 +27,17 @@ pub fn run(args: &SimArgs) -> Result<(), CliError> {
         // Refuse `--plot out.jpg` before the run, not after it.
         plot::format_of(path).map_err(|e| CliError::plot(path, e))?;
     }
+    // The experiment's settings follow `--param` (`stop = T`), so each backend
+    // evaluates them after the overrides.
     let (table, summary_line) = if args.backend == Backend::Compiled {
+        let settings = bgc_compiler::settings::settings(&system, &args.params)
+            .map_err(|e| CliError::usage(e.to_string()))?;
+        let options = run::options(&settings, &args.solver)?;
         super::sim_compiled::run(&system, &options, &args.params)?
     } else {
         let mut program =
             Program::new(&system, &args.params).map_err(|e| CliError::usage(e.to_string()))?;
+        let mut options = run::options(program.settings(), &args.solver)?;
         options.cancel = Some(cancel_flag());
         let mut trace = simulate(&mut program, &options);
         run::blame_model(&mut trace, program.last_error());

@@ -15,7 +15,7 @@ use bgc_compiler::ode;
 use bgc_runtime::{Options, Trace};
 use rayon::prelude::*;
 
-use crate::args::SweepArgs;
+use crate::args::{SolverArgs, SweepArgs};
 use crate::commands::{sim::plot_path, write_text};
 use crate::error::CliError;
 use crate::output::fmt_number;
@@ -38,8 +38,6 @@ pub struct Measures {
 
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let (_session, _graph, system) = pipeline::build(&args.model)?;
-    let mut options = run::options(&system.experiment, &args.solver)?;
-    options.cancel = Some(cancel_flag());
     let grid = grid(&args.params);
     let plot_to = args
         .plot
@@ -48,9 +46,12 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     if let Some(path) = &plot_to {
         plot::format_of(path).map_err(|e| CliError::plot(path, e))?;
     }
-    // Check every override before starting any run, so a typo fails fast.
-    if let Some(point) = grid.first() {
-        Program::new(&system, point).map_err(|e| CliError::usage(e.to_string()))?;
+    // Every point's overrides and settings are checked before any run starts, so a
+    // typo (or a swept `T` that makes `stop = T` negative) fails fast.
+    let mut options = grid_options(&system, &grid, &args.solver)?;
+    let cancel = cancel_flag();
+    for opts in &mut options {
+        opts.cancel = Some(cancel.clone());
     }
     let results = run_grid(&system, &options, &grid, Parallel::Yes);
 
@@ -98,6 +99,34 @@ pub fn grid(axes: &[(String, Vec<f64>)]) -> Vec<Vec<(String, f64)>> {
     points
 }
 
+/// Each grid point's solver options: the experiment's settings evaluated with that
+/// point's overrides (a setting may read a swept param: `stop = T`), then the flags.
+pub fn grid_options(
+    system: &ode::System,
+    grid: &[Vec<(String, f64)>],
+    solver: &SolverArgs,
+) -> Result<Vec<Options>, CliError> {
+    grid.iter()
+        .map(|point| {
+            let settings = bgc_compiler::settings::settings(system, point)
+                .map_err(|e| CliError::usage(e.to_string()))?;
+            run::options(&settings, solver).map_err(|e| CliError {
+                message: e.message.map(|m| format!("at {}: {m}", point_text(point))),
+                ..e
+            })
+        })
+        .collect()
+}
+
+/// `T=1, k=2`: a grid point as its overrides.
+fn point_text(point: &[(String, f64)]) -> String {
+    let values: Vec<String> = point
+        .iter()
+        .map(|(n, v)| format!("{n}={}", fmt_number(*v)))
+        .collect();
+    values.join(", ")
+}
+
 /// Whether [`run_grid`] spreads its runs over rayon's threads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Parallel {
@@ -105,22 +134,26 @@ pub enum Parallel {
     No,
 }
 
-/// One run per grid point, reported in grid order either way. Each run owns its
+/// One run per grid point with its options (`options[i]` for `grid[i]`, from
+/// [`grid_options`]), reported in grid order either way. Each run owns its
 /// interpreter and shares nothing mutable, so the results do not depend on `parallel`.
 pub fn run_grid(
     system: &ode::System,
-    options: &Options,
+    options: &[Options],
     grid: &[Vec<(String, f64)>],
     parallel: Parallel,
 ) -> Vec<Measures> {
+    assert_eq!(
+        options.len(),
+        grid.len(),
+        "one set of options per grid point"
+    );
     match parallel {
-        Parallel::Yes => grid
-            .par_iter()
-            .map(|point| run_point(system, options, point))
+        Parallel::Yes => (grid.par_iter().zip(options))
+            .map(|(point, options)| run_point(system, options, point))
             .collect(),
-        Parallel::No => grid
-            .iter()
-            .map(|point| run_point(system, options, point))
+        Parallel::No => (grid.iter().zip(options))
+            .map(|(point, options)| run_point(system, options, point))
             .collect(),
     }
 }
@@ -200,14 +233,10 @@ fn csv(
     }
     for (i, (point, m)) in grid.iter().zip(results).enumerate() {
         if let Some((reason, t)) = &m.failure {
-            let values: Vec<String> = point
-                .iter()
-                .map(|(n, v)| format!("{n}={}", fmt_number(*v)))
-                .collect();
             let _ = writeln!(
                 text,
                 "# run {i} ({}): {reason} at t = {}",
-                values.join(", "),
+                point_text(point),
                 fmt_number(*t)
             );
         }

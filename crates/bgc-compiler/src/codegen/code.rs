@@ -316,14 +316,14 @@ pub fn pair_slots(lowered: &Lowered, code: &[Instr], results: &[Reg]) -> usize {
 }
 
 /// The `f64` method `graph::Func::eval` uses for `f`.
-fn method(f: Func) -> &'static str {
+pub(super) fn method(f: Func) -> &'static str {
     match f {
         Func::Log => "ln",
         other => other.name(),
     }
 }
 
-fn call1(f: Func, a: &str) -> String {
+pub(super) fn call1(f: Func, a: &str) -> String {
     match f {
         Func::Sign => format!("sign({a})"),
         _ => format!("{a}.{}()", method(f)),

@@ -36,6 +36,7 @@ pub fn library(sys: &ode::System, lowered: &Lowered) -> String {
         .unwrap_or(0);
     header(&mut p, sys);
     model_struct(&mut p, sys, n_pairs);
+    super::settings::experiment_method(&mut p, sys);
     setup(&mut p, sys);
     system_impl(&mut p, sys);
     p.out
@@ -140,24 +141,8 @@ fn header(p: &mut Printer, sys: &ode::System) {
         pattern.len(),
         pattern.join(", ")
     ));
-    let e = &sys.experiment;
-    let opt = |v: Option<f64>| {
-        v.map_or("None".to_string(), |v| {
-            format!("Some({})", super::mangle::float_literal(v))
-        })
-    };
     p.line("/// The model's `experiment` settings (SI); `None` where it gives none.");
     p.line("pub struct Experiment { pub start: Option<f64>, pub stop: Option<f64>, pub interval: Option<f64>, pub solver: Option<&'static str>, pub rtol: Option<f64>, pub atol: Option<f64>, pub max_step: Option<f64> }");
-    p.line(&format!(
-        "pub const EXPERIMENT: Experiment = Experiment {{ start: {}, stop: {}, interval: {}, solver: {}, rtol: {}, atol: {}, max_step: {} }};",
-        opt(e.start),
-        opt(e.stop),
-        opt(e.interval),
-        e.solver.as_ref().map_or("None".to_string(), |s| format!("Some({s:?})")),
-        opt(e.rtol),
-        opt(e.atol),
-        opt(e.max_step)
-    ));
     p.line("");
     p.line(SUPPORT);
 }

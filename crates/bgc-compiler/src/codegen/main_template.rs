@@ -8,11 +8,17 @@
 use std::io::Write;
 use std::process::ExitCode;
 
-use bgc_model::{EXPERIMENT, Model, OUTPUT_NAMES, ROOT_ORIGINS, STATE_NAMES};
+use bgc_model::{Model, OUTPUT_NAMES, ROOT_ORIGINS, STATE_NAMES};
 use bgc_runtime::{Options, SimError, SolverKind, Stats, Trace, simulate, write_csv};
 
+/// The command line as given; a setting left out comes from the model's experiment.
 struct Args {
-    opts: Options,
+    t_end: Option<f64>,
+    interval: Option<f64>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    max_step: Option<f64>,
+    solver: Option<String>,
     params: Vec<(String, f64)>,
     out: Option<String>,
 }
@@ -23,41 +29,58 @@ fn number(flag: &str, value: Option<String>) -> Result<f64, String> {
 }
 
 fn parse_args() -> Result<Args, String> {
-    let mut opts = Options::default();
-    opts.t0 = EXPERIMENT.start.unwrap_or(opts.t0);
-    opts.t_end = EXPERIMENT.stop.unwrap_or(opts.t_end);
-    opts.interval = EXPERIMENT.interval;
-    opts.rtol = EXPERIMENT.rtol.unwrap_or(opts.rtol);
-    opts.atol = EXPERIMENT.atol.unwrap_or(opts.atol);
-    opts.max_step = EXPERIMENT.max_step;
-    let mut solver = EXPERIMENT.solver.map(str::to_string);
-    let (mut params, mut out) = (Vec::new(), None);
+    let mut a = Args { t_end: None, interval: None, rtol: None, atol: None, max_step: None, solver: None, params: Vec::new(), out: None };
     let mut args = std::env::args().skip(1);
     while let Some(flag) = args.next() {
         match flag.as_str() {
-            "--t-end" => opts.t_end = number(&flag, args.next())?,
-            "--interval" => opts.interval = Some(number(&flag, args.next())?),
-            "--rtol" => opts.rtol = number(&flag, args.next())?,
-            "--atol" => opts.atol = number(&flag, args.next())?,
-            "--max-step" => opts.max_step = Some(number(&flag, args.next())?),
-            "--solver" => solver = Some(args.next().ok_or("--solver needs a value")?),
+            "--t-end" => a.t_end = Some(number(&flag, args.next())?),
+            "--interval" => a.interval = Some(number(&flag, args.next())?),
+            "--rtol" => a.rtol = Some(number(&flag, args.next())?),
+            "--atol" => a.atol = Some(number(&flag, args.next())?),
+            "--max-step" => a.max_step = Some(number(&flag, args.next())?),
+            "--solver" => a.solver = Some(args.next().ok_or("--solver needs a value")?),
             "--param" => {
                 let spec = args.next().ok_or("--param needs N=V")?;
                 let (name, value) = spec.split_once('=').ok_or_else(|| format!("--param `{spec}`: expected N=V"))?;
-                params.push((name.to_string(), number("--param", Some(value.to_string()))?));
+                a.params.push((name.to_string(), number("--param", Some(value.to_string()))?));
             }
-            "-o" | "--output" => out = Some(args.next().ok_or("-o needs a file name")?),
+            "-o" | "--output" => a.out = Some(args.next().ok_or("-o needs a file name")?),
             other => return Err(format!("unknown argument `{other}`")),
         }
     }
-    if let Some(name) = solver {
-        opts.solver = SolverKind::parse(&name)
+    Ok(a)
+}
+
+/// Options as `bgc sim` makes them: the runtime's defaults, then the model's
+/// experiment (evaluated after the `--param` overrides), then the flags.
+fn options(args: &Args, model: &Model) -> Result<Options, String> {
+    let experiment = model.experiment();
+    let mut opts = Options::default();
+    opts.t0 = experiment.start.unwrap_or(opts.t0);
+    opts.t_end = args.t_end.or(experiment.stop).unwrap_or(opts.t_end);
+    opts.interval = args.interval.or(experiment.interval);
+    opts.rtol = args.rtol.or(experiment.rtol).unwrap_or(opts.rtol);
+    opts.atol = args.atol.or(experiment.atol).unwrap_or(opts.atol);
+    opts.max_step = args.max_step.or(experiment.max_step);
+    if let Some(name) = args.solver.as_deref().or(experiment.solver) {
+        opts.solver = SolverKind::parse(name)
             .ok_or_else(|| format!("unknown solver `{name}` (use dopri5, rosenbrock23, radau5 or bdf, rk4, auto)"))?;
     }
     if !(opts.t_end.is_finite() && opts.t_end > opts.t0) {
         return Err(format!("the end time ({}) must be after the start time ({})", opts.t_end, opts.t0));
     }
-    Ok(Args { opts, params, out })
+    let positive = |name: &str, value: f64| {
+        if value.is_finite() && value > 0.0 { Ok(()) } else { Err(format!("{name} must be positive, got {value}")) }
+    };
+    positive("the relative tolerance", opts.rtol)?;
+    positive("the absolute tolerance", opts.atol)?;
+    if let Some(dt) = opts.interval {
+        positive("the output interval", dt)?;
+    }
+    if let Some(h) = opts.max_step {
+        positive("the maximum step", h)?;
+    }
+    Ok(opts)
 }
 
 /// The same line `bgc sim` prints.
@@ -145,7 +168,14 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    let mut trace = simulate(&mut model, &args.opts, &mut |_| {});
+    let opts = match options(&args, &model) {
+        Ok(opts) => opts,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut trace = simulate(&mut model, &opts, &mut |_| {});
     blame_model(&mut trace, model.last_error());
     let mut csv = Vec::new();
     let written = write_csv(&mut csv, &OUTPUT_NAMES, &trace);
@@ -160,7 +190,7 @@ fn main() -> ExitCode {
         eprintln!("error: cannot write the output: {e}");
         return ExitCode::from(2);
     }
-    eprintln!("{}", summary(&trace.stats, &args.opts));
+    eprintln!("{}", summary(&trace.stats, &opts));
     match &trace.status {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

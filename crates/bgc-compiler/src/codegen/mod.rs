@@ -15,6 +15,7 @@ mod looped;
 pub mod mangle;
 mod order;
 mod repeat;
+mod settings;
 
 use std::path::PathBuf;
 

@@ -12,7 +12,8 @@
 //!   "outputs": [{ "name", "value": Expr }],
 //!   "events": [{ "index": int, "op": "<"|"<="|">"|">="|"=="|"!=", "lhs": Expr, "rhs": Expr, "time": Expr|null, "origin" }],
 //!   "jacobian": null | { "pattern": [[row, col]], "entries": [{ "row", "col", "value": Expr }] },
-//!   "experiment": { "start", "stop", "interval", "solver", "rtol", "atol", "max_step" } (null when unset) }
+//!   "experiment": { "start", "stop", "interval", "solver", "rtol", "atol", "max_step" } (null when unset;
+//!                   numbers at the params' defaults) }
 //! Expr = { "text": str, "tree": Tree }
 //! Tree = {"const": num} | {"time": true} | {"param": int} | {"state": int} | {"var": int} | {"mode": int}
 //!      | {"op": "neg"|"not", "args": [Tree]} | {"op": "+"|"-"|"*"|"/"|"^"|"<"|…|"and"|"or", "args": [Tree, Tree]}
@@ -29,7 +30,8 @@ use crate::ode::{Node, NodeId, Step, System, UnOp};
 
 /// The equations of `sys` as JSON.
 pub fn json(sys: &System) -> Value {
-    let e = &sys.experiment;
+    // The settings at the params' defaults (a `--param` run evaluates its own).
+    let e = crate::settings::settings(sys, &[]).expect("no overrides to refuse");
     json!({
         "schema": "bgc-equations/1",
         "name": sys.name,

@@ -15,7 +15,7 @@ use super::loops::{Block, NewtonBlock};
 use super::memo::OnePassMemo;
 use super::rebuild::rebuild;
 use super::sort::read_vars;
-use crate::graph::ElementKind;
+use crate::graph::{BondGraph, ElementKind, Expr};
 use crate::ode::{self, Node, NodeId};
 
 /// Build the `ode::System` from the ordered blocks.
@@ -185,7 +185,7 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block], deps: &Deps) -> ode::System
     number_repeated_names(&mut vars);
     let jacobian = jacobian(&mut out, &defs, &derivatives);
     note_differential_causality(ctx);
-    let e = &graph.experiment;
+    let experiment = experiment(&mut out, graph, &mut ctx.diags);
     ode::System {
         name: graph.name.clone(),
         nodes: out.nodes,
@@ -197,15 +197,28 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block], deps: &Deps) -> ode::System
         outputs,
         relations,
         jacobian,
-        experiment: ode::Experiment {
-            start: e.start,
-            stop: e.stop,
-            interval: e.interval,
-            solver: e.solver.clone(),
-            rtol: e.rtol,
-            atol: e.atol,
-            max_step: e.max_step,
-        },
+        experiment,
+    }
+}
+
+/// The experiment's numeric settings as nodes of `out` that read only constants and
+/// params, so they follow overrides (`--param`) as derived params do.
+fn experiment(out: &mut Dag, graph: &BondGraph, diags: &mut Vec<Diagnostic>) -> ode::Experiment {
+    let e = &graph.experiment;
+    let mut node = |name: &str, setting: &Option<Expr>| {
+        setting.as_ref().map(|expr| {
+            let what = || format!("the experiment setting `{name}`");
+            lower_constant(out, expr, &what, graph.span, diags)
+        })
+    };
+    ode::Experiment {
+        start: node("start", &e.start),
+        stop: node("stop", &e.stop),
+        interval: node("interval", &e.interval),
+        solver: e.solver.clone(),
+        rtol: node("rtol", &e.rtol),
+        atol: node("atol", &e.atol),
+        max_step: node("max_step", &e.max_step),
     }
 }
 

@@ -1,4 +1,5 @@
 //! The model's `experiment { … }` block, checked and converted to `graph::Experiment`.
+//! Numeric settings stay expressions of constants and params.
 
 use std::collections::HashMap;
 
@@ -89,7 +90,10 @@ impl<'a> Flattener<'a> {
                         },
                     );
                     let lowered = self.lower_expr(expr, &mut ctx);
-                    let value = eval_const(&lowered, &values);
+                    // Kept as an expression: it is evaluated only after `--param`
+                    // overrides, as derived params are. One that reads anything but
+                    // constants and params has been reported above.
+                    let value = eval_const(&lowered, &values).map(|_| lowered);
                     let slot = match key {
                         "start" => &mut self.graph.experiment.start,
                         "stop" => &mut self.graph.experiment.stop,

@@ -72,15 +72,15 @@ pub fn print_graph(graph: &BondGraph) -> String {
     }
     let x = &graph.experiment;
     let settings: Vec<String> = [
-        ("start", x.start),
-        ("stop", x.stop),
-        ("interval", x.interval),
-        ("rtol", x.rtol),
-        ("atol", x.atol),
-        ("max_step", x.max_step),
+        ("start", &x.start),
+        ("stop", &x.stop),
+        ("interval", &x.interval),
+        ("rtol", &x.rtol),
+        ("atol", &x.atol),
+        ("max_step", &x.max_step),
     ]
     .iter()
-    .filter_map(|(name, value)| value.map(|v| format!("{name}={v}")))
+    .filter_map(|(name, value)| value.as_ref().map(|v| format!("{name}={}", p.expr(v))))
     .chain(x.solver.iter().map(|s| format!("solver={s}")))
     .collect();
     if !settings.is_empty() {

@@ -635,13 +635,24 @@ fn experiment_settings() {
         "model M { param T = 3; experiment { start = 1 [min]; stop = 2*T; interval = 1 [ms]; rtol = 1e-6; atol = 1e-9; max_step = 0.1; solver = \"rk4\"; } }",
     );
     let x = &graph.experiment;
+    // Settings stay expressions (`stop = 2*T` follows `--param T`); at the defaults:
+    let values = super::params::param_values(&graph);
+    let at = |e: &Option<crate::graph::Expr>| {
+        e.as_ref()
+            .map(|e| super::params::eval_const(e, &values).expect("constant"))
+    };
     assert_eq!(
-        (x.start, x.stop, x.interval),
+        (at(&x.start), at(&x.stop), at(&x.interval)),
         (Some(60.0), Some(6.0), Some(1e-3))
     );
     assert_eq!(
-        (x.rtol, x.atol, x.max_step),
+        (at(&x.rtol), at(&x.atol), at(&x.max_step)),
         (Some(1e-6), Some(1e-9), Some(0.1))
+    );
+    assert!(
+        matches!(x.stop, Some(crate::graph::Expr::Binary(..))),
+        "{:?}",
+        x.stop
     );
     assert_eq!(x.solver.as_deref(), Some("rk4"));
     check_diags(

@@ -68,6 +68,8 @@ pub struct Program {
     /// Per Newton step, its variables' names, for the failure message.
     block_vars: Vec<String>,
     last_error: Option<String>,
+    /// The experiment's settings for this run's param values.
+    settings: ode::Settings,
 }
 
 impl Program {
@@ -96,6 +98,8 @@ impl Program {
             }
         }
         exec::run(&Plan::scalar(&code.setup), &mut regs[..], &mut solver);
+        let values: Vec<f64> = code.params.iter().map(|p| regs[p.reg as usize]).collect();
+        let settings = crate::settings::settings_at(sys, &values);
         solver.failure = None;
         let event_times = (code.event_times.iter().enumerate())
             .filter_map(|(i, r)| r.map(|r| (regs[r as usize], i)))
@@ -168,8 +172,15 @@ impl Program {
             origins: sys.relations.iter().map(|r| r.origin.clone()).collect(),
             block_vars,
             last_error: None,
+            settings,
             code,
         })
+    }
+
+    /// The experiment's settings, evaluated after the overrides (`stop = T` follows
+    /// `--param T=4`).
+    pub fn settings(&self) -> &ode::Settings {
+        &self.settings
     }
 
     pub fn state_names(&self) -> &[String] {
@@ -290,7 +301,7 @@ enum Which {
 }
 
 /// Per param, its overriding value; errors name the params that can be set.
-fn resolve_overrides(
+pub(crate) fn resolve_overrides(
     sys: &ode::System,
     overrides: &[(String, f64)],
 ) -> Result<Vec<Option<f64>>, ParamError> {

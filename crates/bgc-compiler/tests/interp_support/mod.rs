@@ -217,7 +217,7 @@ pub fn oscillator() -> ode::System {
     b.jacobian_entry(0, 0, ncm);
     b.jacobian_entry(0, 1, nk);
     b.jacobian_entry(1, 0, im);
-    b.sys.experiment.stop = Some(3.0);
+    b.sys.experiment.stop = Some(b.c(3.0));
     b.finish()
 }
 
