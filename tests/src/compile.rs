@@ -72,8 +72,8 @@ pub fn check_file(path: &Path) -> Checked {
         file: path.display().to_string(),
         diags: Vec::new(),
     };
-    // The CLI's own chain; a usage error from its edit hook cannot happen (no hook).
-    let _ = pipeline::build_from(&mut session, None, |_| Ok(()));
+    // The CLI's own chain for `bgc check`.
+    pipeline::check_from(&mut session, None);
     let mut rendered = render::to_string(session.world.sources(), &session.diags);
     if let Some(line) = render::summary(&session.file, &session.diags) {
         rendered.push_str(&line);

@@ -24,7 +24,9 @@ fn check_spans(world: &MemoryWorld, diags: &[Diagnostic]) {
 /// `pipeline` target: any bytes as a `.bg` main file go through parse → resolve/flatten
 /// (an in-memory world with the embedded stdlib) → causality → equations without a
 /// panic, a hang or a stack overflow; every diagnostic's span lies inside its file, and
-/// a stage that reports no error hands a result on.
+/// a stage that reports no error hands a result on. `bgc check`'s front end (which also
+/// flattens each capsule no model uses, alone) keeps to the same rules, and gives the
+/// model's graph whenever `lower` does.
 pub fn pipeline(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
     let mut world = MemoryWorld::new();
@@ -34,6 +36,15 @@ pub fn pipeline(data: &[u8]) {
     assert!(
         graph.is_some() || has_errors(&diags),
         "no graph and no error: {diags:?}"
+    );
+    let checked = frontend::check(&mut world, main, None);
+    check_spans(&world, &checked.diags);
+    check_spans(&world, &checked.capsules);
+    assert_eq!(
+        checked.graph.is_some(),
+        graph.is_some(),
+        "check and lower disagree: {:?}",
+        checked.diags
     );
     let Some(graph) = graph else { return };
     let (assignment, diags) = causality::assign(&graph);

@@ -65,6 +65,21 @@ fn every_model_and_the_readme_example_compile_without_errors() {
 }
 
 #[test]
+fn every_stdlib_file_checks_as_a_library_with_no_diagnostics() {
+    let files = bg_files(&root().join("stdlib"));
+    assert!(files.len() >= 6, "only {} stdlib files", files.len());
+    for file in &files {
+        let checked = bgc_tests::compile::check_file(file);
+        assert!(
+            checked.diags.is_empty(),
+            "{}:\n{}",
+            file.display(),
+            checked.rendered
+        );
+    }
+}
+
+#[test]
 fn every_model_simulates_its_experiment_to_the_end() {
     let files = bg_files(&root().join("models"));
     let failures: Vec<String> = std::thread::scope(|scope| {

@@ -95,6 +95,20 @@ pub fn build(args: &ModelArgs) -> Result<(Session, BondGraph, ode::System), CliE
     Ok((session, graph, system))
 }
 
+/// `bgc check`'s stages after loading: the model, if the file has one, through to
+/// its equations as [`build_from`] takes it; then the file's capsules that the model
+/// does not reach, each flattened on its own (front end only: an open capsule is no
+/// closed system to assign causality to).
+pub fn check_from(session: &mut Session, model: Option<&str>) {
+    let checked = frontend::check(&mut session.world, session.main, model);
+    if let Some(graph) = session.keep(checked.graph, checked.diags)
+        && let Some(assignment) = session.assign(&graph).assignment
+    {
+        session.generate(&graph, &assignment);
+    }
+    session.diags.extend(checked.capsules);
+}
+
 /// The stages after loading, with a hook that may edit the flat graph before
 /// causality (used by `freq` to add its input perturbation). `Ok(None)`: errors were
 /// recorded in the session.

@@ -382,7 +382,7 @@ impl<'a> Flattener<'a> {
         Some((inner, links))
     }
 
-    fn create_bond(
+    pub(super) fn create_bond(
         &mut self,
         from: End,
         to: End,

@@ -224,7 +224,7 @@ impl<'a> Flattener<'a> {
                     let id = self.add_signal(scope, name, SignalKind::Output, doc, *span);
                     self.declare(scope, name, Entry::Output(id));
                     self.pending.push(Pending::Signal { id, value, scope });
-                    if call.is_none() {
+                    if !component.is_capsule {
                         if name.name == "t" {
                             self.diags.push(
                                 Diagnostic::error(
@@ -281,6 +281,47 @@ impl<'a> Flattener<'a> {
         self.check_own_ports(scope);
         for child in children {
             self.check_child_ports(child);
+        }
+        scope
+    }
+
+    /// Expand capsule `index` of `module` on its own, as if instantiated once with its
+    /// defaults, each port standing for an open connection: a port's merged bond ends
+    /// at a junction of its own, so the elements inside count that bond as a model's
+    /// instance would. Returns its scope.
+    pub fn instantiate_alone(&mut self, module: usize, index: usize) -> ScopeId {
+        let component = self.modules.component(module, index);
+        self.active.push((module, index));
+        let scope = self.instantiate(module, component, String::new(), None, None);
+        self.active.pop();
+        for port in self.scopes[scope].ports.clone() {
+            let slot = &self.ports[port];
+            let (Some(inner), Some(direction), Some(span)) =
+                (slot.inner, slot.direction, slot.inside_bond)
+            else {
+                continue;
+            };
+            let open = crate::graph::End {
+                element: crate::graph::ElementId(self.graph.elements.len() as u32),
+                port: 0,
+            };
+            self.graph.elements.push(Element {
+                name: slot.path.clone().into_boxed_str(),
+                kind: ElementKind::Zero,
+                laws: Box::default(),
+                modulus: None,
+                initial: None,
+                ports: Ports::new(),
+                instance: None,
+                doc: None,
+                span: slot.span,
+            });
+            let (from, to) = match direction {
+                super::scope::Direction::Enter => (open, inner),
+                super::scope::Direction::Leave => (inner, open),
+            };
+            let links = slot.links.clone();
+            self.create_bond(from, to, span, None, links);
         }
         scope
     }
@@ -449,6 +490,11 @@ impl<'a> Flattener<'a> {
             return Some((default, scope));
         }
         let component = self.scopes[scope].component;
+        if call.is_none() && component.is_capsule {
+            // A capsule checked on its own: the value an instance would have to give
+            // is unknown, and nothing the front end checks depends on it.
+            return None;
+        }
         let diag = match call {
             Some(call) => Diagnostic::error(
                 codes::MISSING_VALUE,

@@ -18,6 +18,7 @@ mod exprs;
 mod flatten;
 mod functions;
 mod imports;
+mod library;
 mod names;
 mod params;
 mod print;
@@ -26,6 +27,8 @@ mod signals;
 mod size;
 mod units;
 
+#[cfg(test)]
+mod library_tests;
 #[cfg(test)]
 mod tests;
 
@@ -61,7 +64,73 @@ pub fn lower(
     (graph, diags)
 }
 
-/// Flatten the component `index` of `module` and check the graph.
+/// What `bgc check` gets from the front end: the model as [`lower`] gives it, and
+/// what flattening the file's other capsules on their own said.
+#[derive(Debug)]
+pub struct Checked {
+    /// The model's flat graph when it has no errors; `None` also when the file is a
+    /// library (no model, none asked for).
+    pub graph: Option<BondGraph>,
+    /// Loading, resolving and flattening the model (warnings too).
+    pub diags: Vec<Diagnostic>,
+    /// Each capsule of the main file that the model does not reach, flattened alone.
+    pub capsules: Vec<Diagnostic>,
+}
+
+/// [`lower`] for `bgc check`: also flatten every capsule of `main` that the model does
+/// not reach, once, with its defaults and its ports left open (a parameter without a
+/// default stays unset, as no front-end check reads a value). A file without a model
+/// is a library: its capsules are checked and no model is asked for.
+pub fn check(world: &mut dyn World, main: FileId, model: Option<&str>) -> Checked {
+    let mut diags = Vec::new();
+    let modules = imports::load(world, main, &mut diags);
+    let library = model.is_none() && model_count(&modules) == 0;
+    let picked = if library {
+        None
+    } else {
+        match pick_model(&modules, main, world, model, &mut diags) {
+            Some(picked) => Some(picked),
+            None => {
+                return Checked {
+                    graph: None,
+                    diags,
+                    capsules: Vec::new(),
+                };
+            }
+        }
+    };
+    let recursive = functions::recursive_functions(&modules, &mut diags);
+    let graph = picked
+        .map(|(module, index)| flatten(&modules, module, index, recursive.clone(), &mut diags));
+    let graph = graph.filter(|_| !has_errors(&diags));
+    let mut capsules = Vec::new();
+    for index in library::unreached_capsules(&modules, picked.map(|(_, index)| index)) {
+        flatten(&modules, 0, index, recursive.clone(), &mut capsules);
+    }
+    drop_in_background(modules);
+    // An imported capsule that the model and a capsule both use says the same twice.
+    let capsules = distinct_after(&diags, capsules);
+    Checked {
+        graph,
+        diags,
+        capsules,
+    }
+}
+
+/// How many models the main file defines.
+fn model_count(modules: &Modules) -> usize {
+    let Some(file) = modules.modules[0].ast.as_ref() else {
+        return 0;
+    };
+    let models = file.items.iter().filter(|item| match item {
+        Item::Component(c) => !c.is_capsule,
+        _ => false,
+    });
+    models.count()
+}
+
+/// Flatten the component `index` of `module` and check the graph: the model, or a
+/// capsule on its own.
 fn flatten(
     modules: &Modules,
     module: usize,
@@ -72,7 +141,11 @@ fn flatten(
     let component = modules.component(module, index);
     let mut flattener = Flattener::new(modules, &component.name.name, component.span);
     flattener.recursive_fns = recursive;
-    let scope = flattener.instantiate(module, component, String::new(), None, None);
+    let scope = if component.is_capsule {
+        flattener.instantiate_alone(module, index)
+    } else {
+        flattener.instantiate(module, component, String::new(), None, None)
+    };
     flattener.check_structure();
     lower_pending(&mut flattener);
     flattener.lower_elements();
@@ -87,11 +160,14 @@ fn flatten(
 /// instance, and a capsule instantiated 2^16 times must not print it 2^16 times.
 /// Two diagnostics repeat each other when code, primary span and message agree.
 fn distinct(diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
-    let mut seen = std::collections::HashSet::new();
-    diags
-        .into_iter()
-        .filter(|d| seen.insert((d.code, d.primary.span, d.message.clone())))
-        .collect()
+    distinct_after(&[], diags)
+}
+
+/// `diags` without repeats, of each other or of one in `earlier`.
+fn distinct_after(earlier: &[Diagnostic], diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    let key = |d: &Diagnostic| (d.code, d.primary.span, d.message.clone());
+    let mut seen: std::collections::HashSet<_> = earlier.iter().map(key).collect();
+    diags.into_iter().filter(|d| seen.insert(key(d))).collect()
 }
 
 /// Statements above which the syntax trees are freed on a thread of their own.
@@ -188,7 +264,9 @@ fn pick_model(
                         span,
                         format!("`{file_name}` has no model to flatten"),
                     )
-                    .with_hint("add `model Name { … }`, or check a library with `bgc doc`"),
+                    .with_hint(
+                        "add `model Name { … }`; a library is checked with `bgc check` and listed with `bgc doc`",
+                    ),
                 );
                 None
             }
