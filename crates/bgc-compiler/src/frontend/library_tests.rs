@@ -197,3 +197,23 @@ fn a_capsule_past_the_size_cap_is_reported_once() {
     assert_eq!(out.matches("R043").count(), 1, "{out}");
     assert_eq!(out.lines().count(), 3, "{out}");
 }
+
+#[test]
+fn capsules_checked_alone_share_one_model_s_size_cap() {
+    // A19 holds 2^19 elements (two per A1) and 2^19 - 2 instances (16 each, as
+    // `size::INSTANCE_COST`), and each root one instance more: 17 * 2^19 - 16 =
+    // 8,912,880. R1 is checked; R2 still starts under the 10-million cap; R3 would
+    // take the total past it and is skipped, with a note and no error.
+    let mut text = String::from("capsule A1 { 1 j; R r (r = 1); j -> r; }\n");
+    for level in 2..=19 {
+        let below = level - 1;
+        text.push_str(&format!("capsule A{level} {{ A{below} a; A{below} b; }}\n"));
+    }
+    text.push_str("capsule R1 { A19 x; }\ncapsule R2 { A19 x; }\ncapsule R3 { A19 x; }\n");
+    let out = run(&text, &[], None);
+    assert_eq!(out.matches("R043").count(), 1, "{out}");
+    assert!(
+        out.contains("R043 22:9 capsule `R3` is not checked on its own"),
+        "{out}"
+    );
+}

@@ -80,7 +80,8 @@ pub struct Checked {
 /// [`lower`] for `bgc check`: also flatten every capsule of `main` that the model does
 /// not reach, once, with its defaults and its ports left open (a parameter without a
 /// default stays unset, as no front-end check reads a value). A file without a model
-/// is a library: its capsules are checked and no model is asked for.
+/// is a library: its capsules are checked and no model is asked for. Together the
+/// capsules flattened alone get one model's size cap; those past it get a note.
 pub fn check(world: &mut dyn World, main: FileId, model: Option<&str>) -> Checked {
     let mut diags = Vec::new();
     let modules = imports::load(world, main, &mut diags);
@@ -104,7 +105,25 @@ pub fn check(world: &mut dyn World, main: FileId, model: Option<&str>) -> Checke
         .map(|(module, index)| flatten(&modules, module, index, recursive.clone(), &mut diags));
     let graph = graph.filter(|_| !has_errors(&diags));
     let mut capsules = Vec::new();
+    // Each flattening stops at the size cap, but a file of many large capsules would
+    // pay it once per capsule: together they get the cap of one model.
+    let mut sizes = size::Sizes::default();
+    let mut spent: u64 = 0;
     for index in library::unreached_capsules(&modules, picked.map(|(_, index)| index)) {
+        if spent >= size::MAX_ELEMENTS {
+            let component = modules.component(0, index);
+            capsules.push(Diagnostic::note(
+                codes::MODEL_TOO_LARGE,
+                component.name.span,
+                format!(
+                    "capsule `{}` is not checked on its own: the capsules checked before it already flatten to the size cap of {}",
+                    component.name.name,
+                    size::MAX_ELEMENTS
+                ),
+            ));
+            continue;
+        }
+        spent = spent.saturating_add(sizes.of(&modules, (0, index)).min(size::MAX_ELEMENTS));
         flatten(&modules, 0, index, recursive.clone(), &mut capsules);
     }
     drop_in_background(modules);
