@@ -169,11 +169,7 @@ fn copy_few(dst: &mut [f64], src: &[f64]) {
     for (d, s) in d4.iter_mut().zip(s4) {
         *d = *s;
     }
-    // The last one to three as one move of their exact size, not a loop.
-    match (d_rest, s_rest) {
-        ([d], [s]) => *d = *s,
-        ([d0, d1], [s0, s1]) => (*d0, *d1) = (*s0, *s1),
-        ([d0, d1, d2], [s0, s1, s2]) => (*d0, *d1, *d2) = (*s0, *s1, *s2),
-        _ => {}
+    for (d, &v) in d_rest.iter_mut().zip(s_rest) {
+        *d = v;
     }
 }

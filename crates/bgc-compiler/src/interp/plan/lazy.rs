@@ -11,7 +11,9 @@
 //! the same test (`c != 0`, so NaN takes the `then` arm). Each op that runs computes
 //! what it did, so results stay bit-identical.
 
-use super::{Arm, Op, Plan, arity, split};
+use std::collections::{HashMap, HashSet};
+
+use super::{Arm, Op, Plan, Range, arity, split};
 use crate::codegen::lazy::{Arms, arms, subtree};
 use crate::interp::program::{Instr, Reg};
 use crate::interp::step::{self, Step};
@@ -63,6 +65,8 @@ pub(super) fn lazy(plan: &mut Plan) {
         return;
     }
     let mut ops = Vec::with_capacity(plan.ops.len());
+    // Per arm op, the registers it reads from outside itself.
+    let mut inputs: Vec<Vec<Reg>> = Vec::new();
     let mut k = 0;
     for op in &plan.ops {
         let Op::One(_) = op else {
@@ -72,15 +76,20 @@ pub(super) fn lazy(plan: &mut Plan) {
         if arms.owner[k].is_none() {
             match (arms.arms.get(&k), code[k]) {
                 (Some([then_arm, else_arm]), Instr::Select { d, c, a, b }) if calls(k) => {
+                    let (then_code, else_code) = (
+                        inside(&code, &arms, then_arm),
+                        inside(&code, &arms, else_arm),
+                    );
+                    inputs.push(reads(&[c, a, b], &[&then_code, &else_code]));
                     ops.push(Op::Arm {
                         i: plan.arms.len() as u32,
                         d,
                     });
                     plan.arms.push(Arm {
                         c,
-                        then_code: steps(inside(&code, &arms, then_arm)),
+                        then_code: steps(then_code),
                         a,
-                        else_code: steps(inside(&code, &arms, else_arm)),
+                        else_code: steps(else_code),
                         b,
                         d,
                     });
@@ -93,7 +102,97 @@ pub(super) fn lazy(plan: &mut Plan) {
         k += 1;
     }
     debug_assert_eq!(k, code.len());
-    plan.ops = ops;
+    plan.ops = calls_first(&ops, &inputs, &plan.ranges);
+}
+
+/// The registers `code` (an arm's instructions) and `extra` read that `code` does not
+/// write.
+fn reads(extra: &[Reg], code: &[&[Instr]]) -> Vec<Reg> {
+    let all = || code.iter().copied().flatten();
+    let written: Vec<Reg> = all().map(|&i| split(i).1).collect();
+    let mut out: Vec<Reg> = all()
+        .flat_map(|&i| {
+            let (kind, _, s) = split(i);
+            s.into_iter().take(arity(kind))
+        })
+        .chain(extra.iter().copied())
+        .filter(|r| !written.contains(r))
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// `ops` with each arm op, and the scalar ops it depends on, moved to the front (as
+/// the generated code's `calls_first` does): the call in the arm then starts first and
+/// its latency overlaps the independent ops after it. At the select's place it came
+/// last, with nothing left to overlap: the quarter car's road `cos` took its RHS from
+/// 34 to 45 ns on the bump. An arm that depends on a range stays where it is. Sound
+/// on a renumbered plan: the moved set is closed under dependencies and keeps its
+/// order, and every op writes a fresh register once.
+fn calls_first(ops: &[Op], inputs: &[Vec<Reg>], ranges: &[Range]) -> Vec<Op> {
+    // The op writing each register; what ranges write (an arm reading it stays).
+    let mut writer: HashMap<Reg, usize> = HashMap::new();
+    let mut by_range: HashSet<Reg> = HashSet::new();
+    for (p, op) in ops.iter().enumerate() {
+        match *op {
+            Op::One(ins) => {
+                writer.insert(split(ins).1, p);
+            }
+            Op::Arm { d, .. } => {
+                writer.insert(d, p);
+            }
+            Op::Range(g) => {
+                let g = ranges[g as usize];
+                by_range.extend((0..g.n).map(|j| split(g.at(j)).1));
+            }
+        }
+    }
+    let reads_of = |p: usize, n_arm: usize| -> Vec<Reg> {
+        match ops[p] {
+            Op::One(ins) => {
+                let (kind, _, s) = split(ins);
+                s[..arity(kind)].to_vec()
+            }
+            Op::Arm { .. } => inputs[n_arm].clone(),
+            Op::Range(_) => Vec::new(),
+        }
+    };
+    // Arm ops by position, numbered as `inputs` is.
+    let arm_index: HashMap<usize, usize> = (ops.iter().enumerate())
+        .filter(|(_, op)| matches!(op, Op::Arm { .. }))
+        .enumerate()
+        .map(|(n, (p, _))| (p, n))
+        .collect();
+    let mut first = vec![false; ops.len()];
+    for (&p, _) in arm_index.iter() {
+        let mut group = vec![p];
+        let mut stack = vec![p];
+        let mut seen = vec![false; ops.len()];
+        seen[p] = true;
+        let mut blocked = false;
+        while let Some(q) = stack.pop() {
+            let n_arm = arm_index.get(&q).copied().unwrap_or(0);
+            for r in reads_of(q, n_arm) {
+                match writer.get(&r) {
+                    Some(&w) if !seen[w] => {
+                        seen[w] = true;
+                        group.push(w);
+                        stack.push(w);
+                    }
+                    Some(_) => {}
+                    None if by_range.contains(&r) => blocked = true,
+                    None => {}
+                }
+            }
+        }
+        if !blocked {
+            group.into_iter().for_each(|q| first[q] = true);
+        }
+    }
+    let first = &first;
+    let pick = |wanted: bool| (0..ops.len()).filter(move |&p| first[p] == wanted);
+    pick(true).chain(pick(false)).map(|p| ops[p]).collect()
 }
 
 /// The instructions of `list` with everything nested selects among them hold, in

@@ -377,3 +377,33 @@ fn select_arms_without_calls_stay_inline() {
     assert!(p.arms.is_empty());
     assert_eq!(f64::from_bits(got[0]), 9.0);
 }
+
+/// An arm that calls goes first with what it reads, ahead of work that does not feed
+/// it, so the call's latency overlaps that work; the results stay those of the
+/// lowered code.
+#[test]
+fn an_arm_that_calls_runs_before_unrelated_work() {
+    // 0 = condition, 1, 2 = inputs; 3 = 1/2 (unrelated), 4 = cos(1), 5 = select.
+    let code = vec![
+        Instr::Div { d: 3, a: 1, b: 2 },
+        Instr::Call1 {
+            f: Func::Cos,
+            d: 4,
+            a: 1,
+        },
+        Instr::Select {
+            d: 5,
+            c: 0,
+            a: 4,
+            b: 2,
+        },
+        Instr::Add { d: 6, a: 5, b: 3 },
+    ];
+    for cond in [0.0, 1.0] {
+        let regs = [cond, 0.5, 4.0, 0.0, 0.0, 0.0, 0.0];
+        let (got, p) = run_with_states(&code, &[6], 7, &regs, &[]);
+        assert!(matches!(p.ops[0], Op::Arm { .. }), "{:?}", p.ops);
+        let want = if cond != 0.0 { 0.5f64.cos() } else { 4.0 } + 0.125;
+        assert_eq!(f64::from_bits(got[0]), want);
+    }
+}
