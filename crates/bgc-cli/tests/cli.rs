@@ -497,6 +497,25 @@ fn an_unknown_plot_format_is_refused_before_the_run() {
 }
 
 #[test]
+fn freq_refuses_an_unknown_plot_format_before_writing_the_csv() {
+    let tmp = tempfile::tempdir().unwrap();
+    let lowpass = "model Lp { Se src (e = 1); 1 j; R res (r = 1); C cap (c = 1); \
+                   src -> j; j -> res; j -> cap; output q = cap.q; }";
+    write(tmp.path(), "lp.bg", lowpass);
+    let args = [
+        "freq", "lp.bg", "--input", "src", "--output", "q", "-o", "bode.csv", "--plot", "bode.jpg",
+    ];
+    let out = bgc(tmp.path(), &args);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("use .png or .svg"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!tmp.path().join("bode.csv").exists());
+}
+
+#[test]
 fn an_unwritable_output_names_the_file_asked_for_not_a_temporary() {
     let tmp = tempfile::tempdir().unwrap();
     write(tmp.path(), "rc.bg", RC);

@@ -14,7 +14,7 @@ use bgc_compiler::interp::Program;
 use bgc_compiler::ode;
 
 use crate::args::FreqArgs;
-use crate::commands::{sim::plot_path, write_text};
+use crate::commands::{sim::plot_target, write_text};
 use crate::error::CliError;
 use crate::freq::{Linear, Operating, Pole, Response, linearize_exact, log_grid};
 use crate::output::fmt_number;
@@ -41,13 +41,13 @@ pub fn run(args: &FreqArgs) -> Result<(), CliError> {
     if args.points == 0 {
         return Err(CliError::usage("--points must be at least 1"));
     }
+    let plot_to = plot_target(&args.plot, args.out.as_deref(), &args.model.file)?;
     let (system, linear) = linearized(args)?;
     let grid = log_grid(args.from, args.to, args.points);
     let response = linear.response(&grid);
     eprint!("{}", describe_poles(&linear.poles()));
     write_text(args.out.as_deref(), &csv(&response))?;
-    if let Some(plot_arg) = &args.plot {
-        let path = plot_path(plot_arg.as_deref(), args.out.as_deref(), &args.model.file);
+    if let Some(path) = plot_to {
         let title = format!("{}: {} → {}", system.name, args.input, args.output);
         plot::plot(&path, &title, &bode_panels(&response)).map_err(|e| CliError::plot(&path, e))?;
         eprintln!("plot written to {}", path.display());

@@ -19,14 +19,7 @@ use crate::run;
 
 pub fn run(args: &SimArgs) -> Result<(), CliError> {
     let (_session, _graph, system) = pipeline::build(&args.model)?;
-    let plot_to = args
-        .plot
-        .as_ref()
-        .map(|plot_arg| plot_path(plot_arg.as_deref(), args.out.as_deref(), &args.model.file));
-    if let Some(path) = &plot_to {
-        // Refuse `--plot out.jpg` before the run, not after it.
-        plot::format_of(path).map_err(|e| CliError::plot(path, e))?;
-    }
+    let plot_to = plot_target(&args.plot, args.out.as_deref(), &args.model.file)?;
     // The experiment's settings follow `--param` (`stop = T`), so each backend
     // evaluates them after the overrides.
     let (table, summary_line) = if args.backend == Backend::Compiled {
@@ -78,6 +71,21 @@ fn write_results(args: &SimArgs, table: &Table) -> Result<(), CliError> {
 
 /// `--plot PATH` as given; bare `--plot`: beside `-o` as `<stem>.png`, else
 /// `<model-file-stem>.png` in the current folder.
+/// Where `--plot` writes, if it was given, its format checked before any run: a
+/// `--plot out.jpg` is refused up front, not after the run has written the CSV.
+pub fn plot_target(
+    plot: &Option<Option<PathBuf>>,
+    out: Option<&Path>,
+    model_file: &Path,
+) -> Result<Option<PathBuf>, CliError> {
+    let Some(explicit) = plot else {
+        return Ok(None);
+    };
+    let path = plot_path(explicit.as_deref(), out, model_file);
+    plot::format_of(&path).map_err(|e| CliError::plot(&path, e))?;
+    Ok(Some(path))
+}
+
 pub fn plot_path(explicit: Option<&Path>, out: Option<&Path>, model_file: &Path) -> PathBuf {
     if let Some(path) = explicit {
         return path.to_path_buf();

@@ -16,7 +16,7 @@ use bgc_runtime::{Options, Trace};
 use rayon::prelude::*;
 
 use crate::args::{SolverArgs, SweepArgs};
-use crate::commands::{sim::plot_path, write_text};
+use crate::commands::{sim::plot_target, write_text};
 use crate::error::CliError;
 use crate::output::fmt_number;
 use crate::pipeline;
@@ -39,13 +39,7 @@ pub struct Measures {
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let (_session, _graph, system) = pipeline::build(&args.model)?;
     let grid = grid(&args.params);
-    let plot_to = args
-        .plot
-        .as_ref()
-        .map(|plot_arg| plot_path(plot_arg.as_deref(), args.out.as_deref(), &args.model.file));
-    if let Some(path) = &plot_to {
-        plot::format_of(path).map_err(|e| CliError::plot(path, e))?;
-    }
+    let plot_to = plot_target(&args.plot, args.out.as_deref(), &args.model.file)?;
     // Every point's overrides and settings are checked before any run starts, so a
     // typo (or a swept `T` that makes `stop = T` negative) fails fast.
     let mut options = grid_options(&system, &grid, &args.solver)?;
