@@ -164,30 +164,35 @@ fn calls_first(ops: &[Op], inputs: &[Vec<Reg>], ranges: &[Range]) -> Vec<Op> {
         .enumerate()
         .map(|(n, (p, _))| (p, n))
         .collect();
+    // `tied[p]`: op p is, or depends on, a range (ops are in dependency order, so one
+    // pass settles it); an arm that is tied stays where it is.
+    let mut tied = vec![false; ops.len()];
+    for p in 0..ops.len() {
+        let n_arm = arm_index.get(&p).copied().unwrap_or(0);
+        tied[p] = matches!(ops[p], Op::Range(_))
+            || reads_of(p, n_arm).iter().any(|r| match writer.get(r) {
+                Some(&w) => tied[w],
+                None => by_range.contains(r),
+            });
+    }
+    // Each free arm with everything it reads; a walk stops at ops already moved, so
+    // the whole pass visits every op at most once.
     let mut first = vec![false; ops.len()];
-    for (&p, _) in arm_index.iter() {
-        let mut group = vec![p];
+    let mut arms: Vec<usize> = arm_index.keys().copied().filter(|&p| !tied[p]).collect();
+    arms.sort_unstable();
+    for p in arms {
+        first[p] = true;
         let mut stack = vec![p];
-        let mut seen = vec![false; ops.len()];
-        seen[p] = true;
-        let mut blocked = false;
         while let Some(q) = stack.pop() {
             let n_arm = arm_index.get(&q).copied().unwrap_or(0);
             for r in reads_of(q, n_arm) {
-                match writer.get(&r) {
-                    Some(&w) if !seen[w] => {
-                        seen[w] = true;
-                        group.push(w);
-                        stack.push(w);
-                    }
-                    Some(_) => {}
-                    None if by_range.contains(&r) => blocked = true,
-                    None => {}
+                if let Some(&w) = writer.get(&r)
+                    && !first[w]
+                {
+                    first[w] = true;
+                    stack.push(w);
                 }
             }
-        }
-        if !blocked {
-            group.into_iter().for_each(|q| first[q] = true);
         }
     }
     let first = &first;
