@@ -1,7 +1,8 @@
-//! One right-hand-side evaluation, per model and backend: the interpreter, the
+//! One right-hand-side evaluation, per model and backend: the interpreter (native
+//! code, and stepped), the
 //! generated Rust and the hand-written Rust, at the same reproducible state.
 
-use bgc_bench::{Case, generated, hand, interpreter};
+use bgc_bench::{Case, generated, hand, interpreter, stepper};
 use bgc_runtime::System;
 use divan::{Bencher, black_box};
 
@@ -24,6 +25,10 @@ fn interp(bencher: Bencher, case: Case) {
     time_rhs(bencher, case, interpreter(&case.system()));
 }
 
+fn steps(bencher: Bencher, case: Case) {
+    time_rhs(bencher, case, stepper(&case.system()));
+}
+
 mod quarter_car {
     use super::*;
     const CASE: Case = Case::QuarterCar;
@@ -31,6 +36,11 @@ mod quarter_car {
     #[divan::bench]
     fn interpreted(b: Bencher) {
         interp(b, CASE);
+    }
+
+    #[divan::bench]
+    fn stepped(b: Bencher) {
+        steps(b, CASE);
     }
 
     #[divan::bench]
@@ -54,6 +64,11 @@ mod bicycle {
     }
 
     #[divan::bench]
+    fn stepped(b: Bencher) {
+        steps(b, CASE);
+    }
+
+    #[divan::bench]
     fn generated(b: Bencher) {
         time_rhs(b, CASE, generated::bicycle::Model::new());
     }
@@ -71,6 +86,11 @@ mod hydraulic_chambers {
     #[divan::bench]
     fn interpreted(b: Bencher) {
         interp(b, CASE);
+    }
+
+    #[divan::bench]
+    fn stepped(b: Bencher) {
+        steps(b, CASE);
     }
 
     #[divan::bench]
@@ -92,6 +112,11 @@ mod chain {
     #[divan::bench(args = CELLS)]
     fn interpreted(b: Bencher, n: usize) {
         interp(b, Case::Chain(n));
+    }
+
+    #[divan::bench(args = CELLS)]
+    fn stepped(b: Bencher, n: usize) {
+        steps(b, Case::Chain(n));
     }
 
     /// The 1000- and 10 000-cell chains are generated only with `BGC_BENCH_BIG_CHAINS=1`.

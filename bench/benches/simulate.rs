@@ -1,7 +1,8 @@
-//! Whole simulations, per model and backend, through the same `bgc_runtime::simulate`
+//! Whole simulations (the interpreter's native compile included), per model and
+//! backend, through the same `bgc_runtime::simulate`
 //! with the model's own `experiment` settings (solver, tolerance, output interval).
 
-use bgc_bench::{Case, generated, hand, interpreter, options};
+use bgc_bench::{Case, generated, hand, interpreter, options, stepper};
 use bgc_runtime::{System, simulate};
 use divan::Bencher;
 
@@ -24,6 +25,11 @@ fn interp(bencher: Bencher, case: Case) {
     time_simulation(bencher, case, || interpreter(&sys));
 }
 
+fn steps(bencher: Bencher, case: Case) {
+    let sys = case.system();
+    time_simulation(bencher, case, || stepper(&sys));
+}
+
 mod quarter_car {
     use super::*;
     const CASE: Case = Case::QuarterCar;
@@ -31,6 +37,11 @@ mod quarter_car {
     #[divan::bench(sample_count = 20)]
     fn interpreted(b: Bencher) {
         interp(b, CASE);
+    }
+
+    #[divan::bench(sample_count = 20)]
+    fn stepped(b: Bencher) {
+        steps(b, CASE);
     }
 
     #[divan::bench(sample_count = 20)]
@@ -54,6 +65,11 @@ mod bicycle {
     }
 
     #[divan::bench(sample_count = 20)]
+    fn stepped(b: Bencher) {
+        steps(b, CASE);
+    }
+
+    #[divan::bench(sample_count = 20)]
     fn generated(b: Bencher) {
         time_simulation(b, CASE, generated::bicycle::Model::new);
     }
@@ -71,6 +87,11 @@ mod hydraulic_chambers {
     #[divan::bench(sample_count = 20)]
     fn interpreted(b: Bencher) {
         interp(b, CASE);
+    }
+
+    #[divan::bench(sample_count = 20)]
+    fn stepped(b: Bencher) {
+        steps(b, CASE);
     }
 
     #[divan::bench(sample_count = 20)]
@@ -92,6 +113,11 @@ mod chain {
     #[divan::bench(args = CELLS, sample_count = 10)]
     fn interpreted(b: Bencher, n: usize) {
         interp(b, Case::Chain(n));
+    }
+
+    #[divan::bench(args = CELLS, sample_count = 10)]
+    fn stepped(b: Bencher, n: usize) {
+        steps(b, Case::Chain(n));
     }
 
     /// The 1000- and 10 000-cell chains are generated only with `BGC_BENCH_BIG_CHAINS=1`.

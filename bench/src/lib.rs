@@ -17,7 +17,7 @@ pub mod pipeline;
 mod tests;
 
 pub use chain_text::chain_model;
-pub use pipeline::{Case, compile, interpreter, options};
+pub use pipeline::{Case, compile, interpreter, options, stepper};
 
 /// mimalloc rather than the system allocator: the front end allocates many small
 /// objects per element (see the workspace Cargo.toml for the measurement).

@@ -1,7 +1,7 @@
 //! The compiler pipeline up to the equations, from text (embedded standard library,
 //! no disk), and the benchmark cases built on it.
 
-use bgc_compiler::interp::Program;
+use bgc_compiler::interp::{Engine, Program};
 use bgc_compiler::{MemoryWorld, causality, equations, frontend, ode};
 use bgc_parser::{Diagnostic, Severity, has_errors};
 use bgc_runtime::{Options, SolverKind};
@@ -35,9 +35,19 @@ fn errors(diags: &[Diagnostic]) -> String {
     lines.join("\n")
 }
 
-/// The interpreter for `sys` with its default parameters.
+/// The interpreter for `sys` with its default parameters, on its default engine
+/// (native code where the host allows).
 pub fn interpreter(sys: &ode::System) -> Program {
-    match Program::new(sys, &[]) {
+    interpreter_on(sys, Engine::Native)
+}
+
+/// The interpreter for `sys` on its step engine (no native code).
+pub fn stepper(sys: &ode::System) -> Program {
+    interpreter_on(sys, Engine::Steps)
+}
+
+fn interpreter_on(sys: &ode::System, engine: Engine) -> Program {
+    match Program::with_engine(sys, &[], engine) {
         Ok(program) => program,
         // Without overrides there is nothing to reject.
         Err(err) => panic!("no overrides were given, yet: {err}"),

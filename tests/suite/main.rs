@@ -2,6 +2,7 @@
 
 mod closed_form;
 mod determinism;
+mod engines;
 mod examples;
 mod faults;
 mod fuzz_regressions;

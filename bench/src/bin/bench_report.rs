@@ -9,7 +9,7 @@
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use bgc_bench::{Case, MODELS, compile, generated, hand, interpreter, options};
+use bgc_bench::{Case, MODELS, compile, generated, hand, interpreter, options, stepper};
 use bgc_runtime::{SolverKind, Stats, System, simulate};
 
 const RUNS: usize = 5;
@@ -177,30 +177,56 @@ fn backend_tables() {
         }
     }
     println!(
-        "| model | interp [ns/rhs] | generated [ns/rhs] | hand [ns/rhs] | interp/hand | generated/hand |"
+        "| model | interp [ns/rhs] | steps [ns/rhs] | generated [ns/rhs] | hand [ns/rhs] | interp/hand | steps/hand | generated/hand |"
     );
-    println!("|---|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|");
     for &case in &cases {
         let sys = case.system();
         let interp = ns_per_rhs(case, &mut interpreter(&sys));
+        let steps = ns_per_rhs(case, &mut stepper(&sys));
         let generated = generated_code(case).map(|mut g| ns_per_rhs(case, g.as_mut()));
         let hand = ns_per_rhs(case, hand_written(case).as_mut());
         let g = generated.map_or("not built".to_string(), |g| format!("{g:.1}"));
         let gr = generated.map_or("—".to_string(), |g| ratio(g, hand));
         println!(
-            "| {} | {interp:.1} | {g} | {hand:.1} | {} | {gr} |",
+            "| {} | {interp:.1} | {steps:.1} | {g} | {hand:.1} | {} | {} | {gr} |",
             case.name(),
-            ratio(interp, hand)
+            ratio(interp, hand),
+            ratio(steps, hand)
+        );
+    }
+    println!();
+    println!("| model | build, native [ms] | build, steps [ms] | native code |");
+    println!("|---|---:|---:|---|");
+    for &case in &cases {
+        let sys = case.system();
+        let (native, _) = min_median(|| {
+            let started = Instant::now();
+            black_box(interpreter(&sys));
+            started.elapsed()
+        });
+        let (steps, _) = min_median(|| {
+            let started = Instant::now();
+            black_box(stepper(&sys));
+            started.elapsed()
+        });
+        let engine = format!("{:?}", interpreter(&sys).engine());
+        println!(
+            "| {} | {} | {} | {engine} |",
+            case.name(),
+            ms(native),
+            ms(steps)
         );
     }
     println!();
     println!(
-        "| model (experiment's solver) | steps | rhs evals | interp min / median [ms] | generated min / median [ms] | hand min / median [ms] | interp/hand | generated/hand |"
+        "| model (experiment's solver) | steps | rhs evals | interp min / median [ms] | steps min / median [ms] | generated min / median [ms] | hand min / median [ms] | interp/hand | steps/hand | generated/hand |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for &case in &cases {
         let sys = case.system();
         let (i_min, i_med, stats) = simulation(case, &mut || Box::new(interpreter(&sys)));
+        let (s_min, s_med, _) = simulation(case, &mut || Box::new(stepper(&sys)));
         let generated = generated_code(case)
             .is_some()
             .then(|| simulation(case, &mut || generated_code(case).expect("checked above")));
@@ -214,15 +240,18 @@ fn backend_tables() {
         };
         let solver = options(&sys, None).solver.name();
         println!(
-            "| {} ({solver}) | {} | {} | {} / {} | {g_cell} | {} / {} | {} | {g_ratio} |",
+            "| {} ({solver}) | {} | {} | {} / {} | {} / {} | {g_cell} | {} / {} | {} | {} | {g_ratio} |",
             case.name(),
             stats.steps,
             stats.rhs_evals,
             ms(i_min),
             ms(i_med),
+            ms(s_min),
+            ms(s_med),
             ms(h_min),
             ms(h_med),
             ratio(i_min.as_secs_f64(), h_min.as_secs_f64()),
+            ratio(s_min.as_secs_f64(), h_min.as_secs_f64()),
         );
     }
 }

@@ -2,7 +2,7 @@
 //! through `bgc_runtime::System` at the benchmark's sample state, so instruction
 //! counts (valgrind) can be taken per evaluation, and prints min-of-5 ns per call.
 //!
-//! `cargo run --release -p bgc-bench --bin profile_rhs -- MODEL [interp|hand|generated] [N]`
+//! `cargo run --release -p bgc-bench --bin profile_rhs -- MODEL [interp|steps|hand|generated] [N]`
 //! with MODEL one of quarter_car, bicycle, hydraulic_chambers, chain_<cells>. Under
 //! callgrind, run it with two values of N and divide the difference of the totals by
 //! the difference of the N (setup cancels out); `N = 0` skips the timing too.
@@ -11,7 +11,7 @@ use std::hint::black_box;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use bgc_bench::{Case, generated, hand, interpreter};
+use bgc_bench::{Case, generated, hand, interpreter, stepper};
 use bgc_runtime::System;
 
 fn case(name: &str) -> Option<Case> {
@@ -26,6 +26,7 @@ fn case(name: &str) -> Option<Case> {
 fn system(case: Case, backend: &str) -> Option<Box<dyn System>> {
     Some(match (backend, case) {
         ("interp", _) => Box::new(interpreter(&case.system())),
+        ("steps", _) => Box::new(stepper(&case.system())),
         ("hand", Case::QuarterCar) => Box::new(hand::QuarterCar::new()),
         ("hand", Case::Bicycle) => Box::new(hand::Bicycle::new()),
         ("hand", Case::HydraulicChambers) => Box::new(hand::HydraulicChambers::new()),
@@ -56,7 +57,7 @@ fn evaluate(sys: &mut dyn System, t: f64, x: &[f64], dx: &mut [f64], n: u64) {
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: profile_rhs MODEL [interp|hand|generated] [N]";
+    let usage = "usage: profile_rhs MODEL [interp|steps|hand|generated] [N]";
     let Some(case) = args.first().and_then(|m| case(m)) else {
         eprintln!("{usage}");
         return ExitCode::from(2);

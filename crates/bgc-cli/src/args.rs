@@ -113,7 +113,12 @@ pub struct SolverArgs {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Backend {
+    /// In process: the plans compiled to machine code (Cranelift), or stepped where
+    /// the host has no native back end.
     Interp,
+    /// The step interpreter only (same results, no machine code).
+    Steps,
+    /// A generated Rust crate, built with cargo (cached).
     Compiled,
 }
 

@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-use bgc_compiler::interp::Program;
+use bgc_compiler::interp::{Engine, Program};
 use bgc_runtime::{Options, Stats, System, Trace};
 
 use crate::args::{Backend, SimArgs};
@@ -28,8 +28,12 @@ pub fn run(args: &SimArgs) -> Result<(), CliError> {
         let options = run::options(&settings, &args.solver)?;
         super::sim_compiled::run(&system, &options, &args.params)?
     } else {
-        let mut program =
-            Program::new(&system, &args.params).map_err(|e| CliError::usage(e.to_string()))?;
+        let engine = match args.backend {
+            Backend::Steps => Engine::Steps,
+            _ => Engine::Native,
+        };
+        let mut program = Program::with_engine(&system, &args.params, engine)
+            .map_err(|e| CliError::usage(e.to_string()))?;
         let mut options = run::options(program.settings(), &args.solver)?;
         options.cancel = Some(cancel_flag());
         let mut trace = simulate(&mut program, &options);

@@ -117,7 +117,7 @@ pub(super) fn run<R: Regs + ?Sized>(plan: &Plan, r: &mut R, solver: &mut Solver)
 impl Solver {
     #[cold]
     #[inline(never)]
-    fn newton(&mut self, block: u32, r: &mut [f64]) {
+    pub(super) fn newton(&mut self, block: u32, r: &mut [f64]) {
         newton(
             &self.blocks[block as usize],
             r,

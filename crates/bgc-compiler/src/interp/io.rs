@@ -40,6 +40,15 @@ impl Load {
         }
     }
 
+    /// The register of each state.
+    pub fn targets(&self) -> Vec<usize> {
+        match *self {
+            Load::Block { at, n } => (at..at + n).collect(),
+            Load::Laid { at, n, layout } => (0..n).map(|i| at + layout.at(i, n)).collect(),
+            Load::Each(ref regs) => regs.iter().map(|&r| r as usize).collect(),
+        }
+    }
+
     /// `x` (as many values as there are, up to the state count) into `r`.
     #[inline(always)]
     pub fn run<R: Regs + ?Sized>(&self, r: &mut R, x: &[f64]) {
@@ -73,6 +82,15 @@ impl Store {
             Some(regs) => Store::Each(regs.as_slice().into()),
             None if layout.k == 1 => Store::Block { at, n },
             None => Store::Laid { at, n, layout },
+        }
+    }
+
+    /// The register of each result.
+    pub fn sources(&self) -> Vec<usize> {
+        match *self {
+            Store::Block { at, n } => (at..at + n).collect(),
+            Store::Laid { at, n, layout } => (0..n).map(|i| at + layout.at(i, n)).collect(),
+            Store::Each(ref regs) => regs.iter().map(|&r| r as usize).collect(),
         }
     }
 

@@ -5,10 +5,15 @@
 //! outputs and the Jacobian) over one `f64` buffer; [`Program`] runs them. A call
 //! copies `t` and `x` into their registers, runs its list and copies results out: no
 //! hashing, string lookups or allocation.
+//!
+//! The plans run as machine code compiled in process ([`native`], the default
+//! [`Engine`]) or, where that is not available, step by step ([`exec`]): the same
+//! operations in the same order on the same buffer, so the two give the same bits.
 
 mod exec;
 mod io;
 pub mod lower;
+mod native;
 pub mod newton;
 mod plan;
 pub mod program;
@@ -53,6 +58,17 @@ fn list(names: &[String]) -> String {
     }
 }
 
+/// How a program runs its plans.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Engine {
+    /// Machine code compiled in process (Cranelift), where the host is supported and
+    /// the program not too large; else [`Engine::Steps`].
+    #[default]
+    Native,
+    /// The step interpreter.
+    Steps,
+}
+
 /// An interpreted system, ready to simulate.
 pub struct Program {
     code: Lowered,
@@ -70,12 +86,23 @@ pub struct Program {
     last_error: Option<String>,
     /// The experiment's settings for this run's param values.
     settings: ode::Settings,
+    /// The plans as machine code, when the engine is native.
+    native: Option<native::NativeCode>,
 }
 
 impl Program {
     /// Lower `sys`, apply `overrides` (by param name) and evaluate the params in order,
     /// so params derived from overridden ones follow them.
     pub fn new(sys: &ode::System, overrides: &[(String, f64)]) -> Result<Program, ParamError> {
+        Program::with_engine(sys, overrides, Engine::default())
+    }
+
+    /// [`Program::new`], running its plans on `engine` where it can.
+    pub fn with_engine(
+        sys: &ode::System,
+        overrides: &[(String, f64)],
+        engine: Engine,
+    ) -> Result<Program, ParamError> {
         let overridden = resolve_overrides(sys, overrides)?;
         let code = lower::lower(sys);
         let mut regs = vec![0.0; code.regs.len()];
@@ -157,8 +184,13 @@ impl Program {
                 regs[block..block + n].fill(v);
             }
         }
+        let native = match engine {
+            Engine::Native => compile_native(&plans, code.time, regs.len()),
+            Engine::Steps => None,
+        };
         Ok(Program {
             plans,
+            native,
             regs: Buffer::new(regs),
             solver,
             ops: sys.relations.iter().map(|r| r.op).collect(),
@@ -202,6 +234,14 @@ impl Program {
         self.last_error.as_deref()
     }
 
+    /// The engine the plans run on (native code may fall back to steps).
+    pub fn engine(&self) -> Engine {
+        match self.native {
+            Some(_) => Engine::Native,
+            None => Engine::Steps,
+        }
+    }
+
     /// The lowered code (for inspection and the code generator's tests).
     pub fn lowered(&self) -> &Lowered {
         &self.code
@@ -218,6 +258,20 @@ impl Program {
             Which::Outputs => &self.plans.outputs,
             Which::Jacobian => &self.plans.jacobian,
         };
+        if let Some(native) = &self.native
+            && native.run(
+                which as usize,
+                self.regs.slice_mut(),
+                &mut self.solver,
+                (t, x),
+                out,
+            )
+        {
+            if self.solver.failure.is_some() {
+                self.record_failure(t);
+            }
+            return;
+        }
         let time = self.code.time;
         // One match on the buffer per call; everything below is monomorphic.
         let solver = &mut self.solver;
@@ -264,6 +318,30 @@ fn call<R: Regs + ?Sized>(
     run.load.run(r, x);
     exec::run(&run.plan, r, solver);
     run.store.run(r, out);
+}
+
+/// The four plans as machine code, unless they are too large or the host has no
+/// native back end.
+fn compile_native(plans: &Plans, time: Reg, n_regs: usize) -> Option<native::NativeCode> {
+    let runs = [&plans.rhs, &plans.roots, &plans.outputs, &plans.jacobian];
+    let size: usize = runs.iter().map(|r| native::size(&r.plan)).sum();
+    if size > native::MAX_OPS {
+        return None;
+    }
+    let io: Vec<(Vec<usize>, Vec<usize>)> = (runs.iter())
+        .map(|r| (r.load.targets(), r.store.sources()))
+        .collect();
+    let with_io: Vec<(&Plan, native::Io)> = (runs.iter().zip(&io))
+        .map(|(r, (states, results))| {
+            let io = native::Io {
+                time,
+                states,
+                results,
+            };
+            (&r.plan, io)
+        })
+        .collect();
+    native::compile(&with_io, n_regs)
 }
 
 /// A plan with how its states come in and its results go out.

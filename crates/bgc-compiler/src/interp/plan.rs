@@ -129,6 +129,10 @@ pub(super) struct Arm {
     pub else_code: Vec<Step>,
     pub b: Reg,
     pub d: Reg,
+    /// The arms' instructions, as `then_code` and `else_code` run them (for the
+    /// native tier, which compiles instructions, not steps).
+    pub then_instrs: Vec<Instr>,
+    pub else_instrs: Vec<Instr>,
 }
 
 /// A program as the interpreter runs it.

@@ -87,11 +87,13 @@ pub(super) fn lazy(plan: &mut Plan) {
                     });
                     plan.arms.push(Arm {
                         c,
-                        then_code: steps(then_code),
+                        then_code: steps(then_code.clone()),
                         a,
-                        else_code: steps(else_code),
+                        else_code: steps(else_code.clone()),
                         b,
                         d,
+                        then_instrs: then_code,
+                        else_instrs: else_code,
                     });
                 }
                 // Arms that only compute run unconditionally, in program order.
