@@ -136,3 +136,17 @@ fn nan_takes_the_same_branches_on_both_engines() {
     // true, not NaN is false; min(NaN, 3) + max(NaN, -3) = 3 - 3 = 0.
     assert_eq!(&trace.y[..8], &[2.0, 2.0, 2.0, 1.0, 1.0, 1.0, 2.0, 0.0]);
 }
+
+/// Chains long enough for range loops (more than 16 cells: loops of four pairs, with
+/// odd elements left over) and for the states and results to be copied outside the
+/// compiled code (more than 64).
+#[test]
+fn chains_agree_on_both_engines() {
+    for n in [17, 21, 40, 101] {
+        let compiled = compile_text(&bgc_tests::chain_model(n));
+        let system = compiled
+            .system
+            .unwrap_or_else(|| panic!("{:?}", compiled.diags));
+        assert_same(&format!("chain of {n}"), &system);
+    }
+}

@@ -265,6 +265,7 @@ impl Program {
                 &mut self.solver,
                 (t, x),
                 out,
+                (&run.load, &run.store),
             )
         {
             if self.solver.failure.is_some() {

@@ -28,12 +28,28 @@ use crate::ode::Func;
 /// code's speed).
 const UNROLL: usize = 16;
 
+/// Groups of lanes a range loop does per trip.
+const UNROLL_BY: u32 = 4;
+
+/// Whether the code copies `n` states (or results) itself: a few are loaded straight
+/// into machine registers; many are left to the interpreter's copy loops, which take
+/// two or four at a time where compiled code would take one instruction each (a
+/// thousand-cell chain's 2000 states and 2000 results were 8000 instructions).
+pub(super) fn inline_io(n: usize) -> bool {
+    n <= INLINE_IO
+}
+
+/// The most states (or results) the code copies itself: 64 is 128 instructions,
+/// a few cache lines; the 10-cell chain's 20 states and 20 results cost 322
+/// instructions per call through the copy loops, 271 inline.
+const INLINE_IO: usize = 64;
+
 /// The operations range `g` compiles to: its elements when unrolled, else the loop
 /// and the elements after it.
 pub(super) fn range_size(g: &Range) -> usize {
     match g.n as usize {
         n if n <= UNROLL => n,
-        n => 1 + n % 2,
+        n => UNROLL_BY as usize + n % (2 * UNROLL_BY as usize),
     }
 }
 
@@ -88,7 +104,12 @@ pub(super) fn plan_function(
     };
     e.set(io.time, params[3]);
     let x = params[1];
-    for (i, &reg) in io.states.iter().enumerate() {
+    let states = if inline_io(io.states.len()) {
+        io.states
+    } else {
+        &[]
+    };
+    for (i, &reg) in states.iter().enumerate() {
         let v =
             e.b.ins()
                 .load(types::F64, MemFlagsData::trusted(), x, offset(i));
@@ -109,7 +130,12 @@ pub(super) fn plan_function(
         }
     }
     let out = params[2];
-    for (i, &reg) in io.results.iter().enumerate() {
+    let results = if inline_io(io.results.len()) {
+        io.results
+    } else {
+        &[]
+    };
+    for (i, &reg) in results.iter().enumerate() {
         let v = e.get(reg as Reg);
         e.b.ins().store(MemFlagsData::trusted(), v, out, offset(i));
     }
@@ -300,8 +326,12 @@ impl Emitter<'_> {
             // Every lane repeats one register: nothing to step through.
             return (0..g.n).for_each(|j| self.instr(g.at(j)));
         };
-        let trips = g.n / width;
-        let stride = |step: i32| i64::from(step) * 8 * i64::from(width);
+        // Each trip does UNROLL_BY groups of `width` elements: the loop's own
+        // instructions (offset, compare, branch, and the copy Cranelift adds on the back
+        // edge) would otherwise cost as much as the work.
+        let per_trip = width * UNROLL_BY;
+        let trips = g.n / per_trip;
+        let stride = |step: i32| i64::from(step) * 8 * i64::from(per_trip);
         let (body, exit) = (self.b.create_block(), self.b.create_block());
         let offsets: Vec<Value> = (steps.iter())
             .map(|_| self.b.append_block_param(body, types::I64))
@@ -310,24 +340,31 @@ impl Emitter<'_> {
         let start: Vec<_> = steps.iter().map(|_| zero.into()).collect();
         self.b.ins().jump(body, &start);
         self.b.switch_to_block(body);
-        let address = |e: &mut Self, l: Lane| match steps.binary_search(&l.step) {
-            Ok(k) => e.b.ins().iadd(e.regs, offsets[k]),
-            Err(_) => e.regs,
+        let bases: Vec<Value> = (lanes.iter())
+            .map(|l| match steps.binary_search(&l.step) {
+                Ok(k) => self.b.ins().iadd(self.regs, offsets[k]),
+                Err(_) => self.regs,
+            })
+            .collect();
+        // Element `u * width` of this trip, in lane `l`.
+        let at = |l: Lane, u: u32| {
+            let reg = i64::from(l.start) + i64::from(l.step) * i64::from(u * width);
+            offset(usize::try_from(reg).expect("a range inside the buffer"))
         };
-        let mut args = [None; 3];
-        for (arg, &l) in args.iter_mut().zip(&lanes[1..]) {
-            let at = address(self, l);
-            let v = if l.step == 0 && width == 2 {
-                let v = (self.b.ins()).load(types::F64, flags, at, offset(l.start as usize));
-                self.b.ins().splat(ty, v)
-            } else {
-                self.b.ins().load(ty, flags, at, offset(l.start as usize))
-            };
-            *arg = Some(v);
+        for u in 0..UNROLL_BY {
+            let mut args = [None; 3];
+            for ((arg, &l), &base) in args.iter_mut().zip(&lanes[1..]).zip(&bases[1..]) {
+                let v = if l.step == 0 && width == 2 {
+                    let v = self.b.ins().load(types::F64, flags, base, at(l, u));
+                    self.b.ins().splat(ty, v)
+                } else {
+                    self.b.ins().load(ty, flags, base, at(l, u))
+                };
+                *arg = Some(v);
+            }
+            let v = self.compute(g.kind, args);
+            (self.b.ins()).store(flags, v, bases[0], at(g.d, u));
         }
-        let v = self.compute(g.kind, args);
-        let at = address(self, g.d);
-        (self.b.ins()).store(flags, v, at, offset(g.d.start as usize));
         let next: Vec<Value> = (steps.iter().zip(&offsets))
             .map(|(&step, &o)| {
                 let by = self.b.ins().iconst(types::I64, stride(step));
@@ -349,7 +386,7 @@ impl Emitter<'_> {
             self.known[r as usize] = None;
         }
         self.clock += g.n as usize;
-        (trips * width..g.n).for_each(|j| self.instr(g.at(j)));
+        (trips * per_trip..g.n).for_each(|j| self.instr(g.at(j)));
     }
 
     /// A call into the Newton solver, which reads and writes the buffer: nothing

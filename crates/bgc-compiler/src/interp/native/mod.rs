@@ -21,6 +21,7 @@ use cranelift_module::{Linkage, Module, default_libcall_names};
 pub(super) use calls::Context;
 pub(super) use emit::Io;
 
+use super::io::{Load, Store};
 use super::plan::Plan;
 
 /// Programs compiling to more operations than this (a range loop counted as the
@@ -36,6 +37,10 @@ struct Entry {
     code: PlanFn,
     n_states: usize,
     n_results: usize,
+    /// Whether the code loads the states itself (else `Load::run` does, before).
+    loads: bool,
+    /// Whether the code writes `out` itself (else `Store::run` does, after).
+    stores: bool,
 }
 
 /// The four plans' machine code, and the module that owns its memory.
@@ -116,6 +121,8 @@ pub(super) fn compile(plans: &[(&Plan, Io)], n_regs: usize) -> Option<NativeCode
                 code,
                 n_states,
                 n_results,
+                loads: emit::inline_io(n_states),
+                stores: emit::inline_io(n_results),
             }
         })
         .collect();
@@ -127,8 +134,9 @@ pub(super) fn compile(plans: &[(&Plan, Io)], n_regs: usize) -> Option<NativeCode
 }
 
 impl NativeCode {
-    /// Run plan `k` at `(t, x)` on `regs`, writing its results to `out`; `false`
-    /// (nothing run) when a slice is too short for it.
+    /// Run plan `k` at `(t, x)` on `regs`, writing its results to `out` (many states
+    /// or results are copied by `load` and `store`, in Rust, rather than by code one
+    /// instruction per value); `false` (nothing run) when a slice is too short.
     #[inline(always)]
     pub fn run(
         &self,
@@ -137,10 +145,14 @@ impl NativeCode {
         solver: &mut super::exec::Solver,
         (t, x): (f64, &[f64]),
         out: &mut [f64],
+        (load, store): (&Load, &Store),
     ) -> bool {
         let entry = &self.entries[k];
         if regs.len() < self.n_regs || x.len() < entry.n_states || out.len() < entry.n_results {
             return false;
+        }
+        if !entry.loads {
+            load.run(regs, x);
         }
         let mut context = Context {
             solver,
@@ -152,6 +164,9 @@ impl NativeCode {
         // writes `n_results` of `out`, all checked above; its Newton callback gets
         // `context`, which lives and is borrowed by nothing else until it returns.
         unsafe { (entry.code)(context.regs, x.as_ptr(), out.as_mut_ptr(), t, &mut context) };
+        if !entry.stores {
+            store.run(regs, out);
+        }
         true
     }
 }
