@@ -74,8 +74,12 @@ pub fn check_file(path: &Path) -> Checked {
     };
     // The CLI's own chain for `bgc check`.
     pipeline::check_from(&mut session, None);
-    let mut rendered = render::to_string(session.world.sources(), &session.diags);
-    if let Some(line) = render::summary(&session.file, &session.diags) {
+    let (shown, mistake) = pipeline::split_flag_mistake(&session.diags);
+    let mut rendered = render::to_string(session.world.sources(), &shown);
+    if let Some(mistake) = mistake {
+        rendered.push_str(&format!("error: {mistake}\n"));
+    }
+    if let Some(line) = render::summary(&session.file, &shown) {
         rendered.push_str(&line);
         rendered.push('\n');
     }

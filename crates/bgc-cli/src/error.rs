@@ -37,6 +37,14 @@ impl CliError {
         }
     }
 
+    /// A usage error already printed (a `--model` mistake, with the diagnostics).
+    pub fn usage_reported() -> CliError {
+        CliError {
+            code: EXIT_USAGE,
+            message: None,
+        }
+    }
+
     pub fn sim(message: impl Into<String>) -> CliError {
         CliError {
             code: EXIT_SIM,

@@ -1,6 +1,8 @@
 //! The compiler stages chained for the commands: load → lower → assign → generate.
 //! Diagnostics are collected as they come and printed once, with a summary line.
 
+use std::borrow::Cow;
+
 use bgc_compiler::causality::{self, Assignment};
 use bgc_compiler::graph::{BondGraph, BondId};
 use bgc_compiler::{equations, frontend, ode};
@@ -31,6 +33,12 @@ pub struct Causal {
 impl Session {
     /// Load the main file; import folders are `--lib`s then `BGC_PATH`.
     pub fn open(args: &ModelArgs) -> Result<Session, CliError> {
+        for lib in &args.libs {
+            check_folder("--lib", lib)?;
+        }
+        if let Some(stdlib) = &args.stdlib {
+            check_folder("--stdlib", stdlib)?;
+        }
         let mut libs = args.libs.clone();
         libs.extend(bgc_path_dirs(std::env::var("BGC_PATH").ok().as_deref()));
         let mut world = DiskWorld::new(libs, args.stdlib.clone());
@@ -73,17 +81,74 @@ impl Session {
     }
 
     /// Print every diagnostic so far and the summary line; `Err` if any is an error.
+    /// A `--model` mistake is told in plain words (it has no place in the file to
+    /// point at) and is a usage error (exit 2), unless the file has errors too (two
+    /// models of one name: the duplicate is the thing to fix).
     pub fn report(&self) -> Result<(), CliError> {
-        render::emit_stderr(self.world.sources(), &self.diags);
-        if let Some(line) = render::summary(&self.file, &self.diags) {
+        let (diags, mistake) = split_flag_mistake(&self.diags);
+        render::emit_stderr(self.world.sources(), &diags);
+        if let Some(mistake) = &mistake {
+            eprintln!("error: {mistake}");
+        }
+        if let Some(line) = render::summary(&self.file, &diags) {
             eprintln!("{line}");
         }
-        if has_errors(&self.diags) {
+        if has_errors(&diags) {
             Err(CliError::reported())
+        } else if mistake.is_some() {
+            Err(CliError::usage_reported())
         } else {
             Ok(())
         }
     }
+}
+
+/// The diagnostics to render, and the `--model` mistake among them as one plain line
+/// (see [`frontend::is_model_flag_mistake`]), if there is one.
+pub fn split_flag_mistake(diags: &[Diagnostic]) -> (Cow<'_, [Diagnostic]>, Option<String>) {
+    let Some(mistake) = diags.iter().find(|d| frontend::is_model_flag_mistake(d)) else {
+        return (Cow::Borrowed(diags), None);
+    };
+    let rest = diags
+        .iter()
+        .filter(|d| !frontend::is_model_flag_mistake(d))
+        .cloned()
+        .collect();
+    (Cow::Owned(rest), Some(plain(mistake)))
+}
+
+/// A folder named on the command line must be one: a mistyped `--lib` or `--stdlib`
+/// would otherwise surface only as an import that cannot be found, or not at all.
+/// (`BGC_PATH` entries are not checked: like `PATH`, it may list folders that are
+/// absent on this machine.)
+fn check_folder(flag: &str, dir: &std::path::Path) -> Result<(), CliError> {
+    if dir.is_dir() {
+        return Ok(());
+    }
+    let reason = if dir.exists() {
+        "not a folder"
+    } else {
+        "no such folder"
+    };
+    Err(CliError::usage(format!(
+        "{flag} `{}`: {reason}",
+        dir.display()
+    )))
+}
+
+/// A diagnostic without a place in the file, as one line: the message, its notes,
+/// then its hint.
+fn plain(diag: &Diagnostic) -> String {
+    let mut text = diag.message.clone();
+    for note in &diag.notes {
+        text.push_str("; ");
+        text.push_str(note);
+    }
+    if let Some(hint) = &diag.hint {
+        text.push_str("; ");
+        text.push_str(hint);
+    }
+    text
 }
 
 /// Every stage up to the equations; diagnostics are printed before returning.

@@ -232,6 +232,150 @@ fn usage_errors_exit_2() {
     assert_eq!(bad_end.status.code(), Some(2));
 }
 
+/// A model and a capsule in one file, for the `--model` mistakes.
+const RC_AND_CAPSULE: &str = "\
+capsule Lever { port a, b; TF lever (n = 2); a -> lever -> b; }
+model Rc { 0 j; C cap (c = 1, q0 = 1); R res (r = 1); j -> cap; j -> res; }
+";
+
+/// Each command that takes `--model`, with what else it needs to get that far.
+const MODEL_COMMANDS: &[&[&str]] = &[
+    &["check"],
+    &["compile"],
+    &["compile", "--emit", "dot"],
+    &["sim"],
+    &["sim", "--backend", "compiled"],
+    &["freq", "--input", "cap", "--output", "q"],
+    &["sweep", "--param", "r=1,2"],
+];
+
+fn run_with(dir: &Path, command: &[&str], file: &str, extra: &[&str]) -> Output {
+    let mut args = vec![command[0], file];
+    args.extend_from_slice(&command[1..]);
+    args.extend_from_slice(extra);
+    bgc(dir, &args)
+}
+
+#[test]
+fn model_flag_mistakes_are_usage_errors_for_every_command() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "one.bg", RC_AND_CAPSULE);
+    write(
+        tmp.path(),
+        "two.bg",
+        &format!("{RC}{}", RC.replace("model Rc", "model Rc2")),
+    );
+    for command in MODEL_COMMANDS {
+        let unknown = run_with(tmp.path(), command, "one.bg", &["--model", "Nope"]);
+        let err = stderr(&unknown);
+        assert_eq!(unknown.status.code(), Some(2), "{command:?}: {err}");
+        // A plain line naming the file's models, not a diagnostic pointing at 1:1.
+        assert!(
+            err.contains("error: `one.bg` has no model `Nope`; its models: Rc\n"),
+            "{command:?}: {err}"
+        );
+        assert!(
+            !err.contains("R006") && !err.contains("one.bg:1:1"),
+            "{err}"
+        );
+        assert!(!err.contains("could not compile"), "{command:?}: {err}");
+
+        let capsule = run_with(tmp.path(), command, "one.bg", &["--model", "Lever"]);
+        assert_eq!(
+            capsule.status.code(),
+            Some(2),
+            "{command:?}: {}",
+            stderr(&capsule)
+        );
+        assert!(
+            stderr(&capsule)
+                .contains("`Lever` in `one.bg` is a capsule, not a model; its models: Rc"),
+            "{command:?}: {}",
+            stderr(&capsule)
+        );
+
+        let several = run_with(tmp.path(), command, "two.bg", &[]);
+        assert_eq!(
+            several.status.code(),
+            Some(2),
+            "{command:?}: {}",
+            stderr(&several)
+        );
+        assert!(
+            stderr(&several).contains(
+                "`two.bg` has several models; its models: Rc, Rc2; pick one with `--model NAME`"
+            ),
+            "{command:?}: {}",
+            stderr(&several)
+        );
+    }
+}
+
+/// Two models of one name also make "several models", but the duplicate is the
+/// model error to fix: exit 1, the plain line still printed.
+#[test]
+fn a_duplicate_model_name_is_a_model_error_not_a_model_flag_mistake() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "dup.bg", &format!("{RC}{RC}"));
+    let out = bgc(tmp.path(), &["sim", "dup.bg"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("error[R005]"), "{err}");
+    assert!(
+        err.contains("`dup.bg` has several models; its models: Rc, Rc"),
+        "{err}"
+    );
+    assert!(
+        err.contains("could not compile `dup.bg` (1 error)"),
+        "{err}"
+    );
+}
+
+#[test]
+fn missing_lib_and_stdlib_folders_are_usage_errors_for_every_command() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    for command in MODEL_COMMANDS {
+        for (flag, dir, reason) in [
+            ("--stdlib", "nonexistent", "no such folder"),
+            ("--lib", "nonexistent", "no such folder"),
+            ("--lib", "rc.bg", "not a folder"),
+        ] {
+            let out = run_with(tmp.path(), command, "rc.bg", &[flag, dir]);
+            assert_eq!(
+                out.status.code(),
+                Some(2),
+                "{command:?} {flag}: {}",
+                stderr(&out)
+            );
+            assert!(
+                stderr(&out).contains(&format!("error: {flag} `{dir}`: {reason}")),
+                "{command:?}: {}",
+                stderr(&out)
+            );
+        }
+    }
+}
+
+#[test]
+fn a_sweep_axis_given_twice_is_a_usage_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    let out = bgc(
+        tmp.path(),
+        &[
+            "sweep", "rc.bg", "--param", "r=1,2", "--param", "r=3", "-o", "out.csv",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("`--param r=…` is given twice"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!tmp.path().join("out.csv").exists());
+}
+
 #[test]
 fn non_utf8_main_file_is_a_model_error() {
     let tmp = tempfile::tempdir().unwrap();

@@ -37,6 +37,7 @@ pub struct Measures {
 }
 
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
+    refuse_repeated_axes(&args.params)?;
     let (_session, _graph, system) = pipeline::build(&args.model)?;
     let grid = grid(&args.params);
     let plot_to = plot_target(&args.plot, args.out.as_deref(), &args.model.file)?;
@@ -71,6 +72,19 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             "{failed} of {} runs did not complete (see the CSV comments)",
             results.len()
         )));
+    }
+    Ok(())
+}
+
+/// `--param k=1,2 --param k=3` names one parameter on two axes: each grid point would
+/// set it twice and the CSV would have two `k` columns that disagree.
+fn refuse_repeated_axes(axes: &[(String, Vec<f64>)]) -> Result<(), CliError> {
+    for (i, (name, _)) in axes.iter().enumerate() {
+        if axes[..i].iter().any(|(earlier, _)| earlier == name) {
+            return Err(CliError::usage(format!(
+                "`--param {name}=…` is given twice; list all its values in one: `--param {name}=V1,V2,…`"
+            )));
+        }
     }
     Ok(())
 }

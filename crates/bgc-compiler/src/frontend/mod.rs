@@ -234,6 +234,17 @@ fn lower_pending(flattener: &mut Flattener<'_>) {
     }
 }
 
+/// Whether `diag` is a model-selection error (R006) that the command line must fix:
+/// `--model` names no model of the file, or is missing where the file holds several.
+/// [`pick_model`] gives exactly these a note listing the file's models (or saying it
+/// has none); the R006 without one, a file with no model run without `--model`, is
+/// the file's problem, a model error.
+pub fn is_model_flag_mistake(diag: &Diagnostic) -> bool {
+    diag.code == codes::MODEL_SELECTION
+        && diag.severity == bgc_parser::Severity::Error
+        && !diag.notes.is_empty()
+}
+
 /// The model to flatten: the named one, or the file's only model.
 fn pick_model(
     modules: &Modules,

@@ -2,7 +2,7 @@
 
 use expect_test::{Expect, expect};
 
-use super::{lower, print_graph};
+use super::{codes, is_model_flag_mistake, lower, print_graph};
 use crate::graph::BondGraph;
 use crate::memory_world::MemoryWorld;
 use crate::world::World;
@@ -226,6 +226,27 @@ fn duplicate_items_and_model_selection() {
     .assert_eq(&diags);
     let (graph, _) = run("model A { }\nmodel B { }", &[], Some("B"));
     assert_eq!(graph.expect("B is a model").name, "B");
+}
+
+/// The selection mistakes `--model` fixes are told apart from a file without a model.
+#[test]
+fn model_flag_mistakes_are_the_selections_the_command_line_fixes() {
+    let flag_mistake = |text: &str, wanted: Option<&str>| {
+        let mut world = MemoryWorld::new();
+        let main = world.add_file("main.bg", text);
+        let (_, diags) = lower(&mut world, main, wanted);
+        let selection: Vec<_> = diags
+            .iter()
+            .filter(|d| d.code == codes::MODEL_SELECTION)
+            .collect();
+        assert_eq!(selection.len(), 1, "{text:?} {wanted:?}: {diags:?}");
+        is_model_flag_mistake(selection[0])
+    };
+    assert!(flag_mistake("model A { }", Some("Nope")));
+    assert!(flag_mistake("model A { }\ncapsule B { }", Some("B")));
+    assert!(flag_mistake("capsule K { }", Some("K")));
+    assert!(flag_mistake("model A { }\nmodel B { }", None));
+    assert!(!flag_mistake("capsule K { }", None));
 }
 
 #[test]
