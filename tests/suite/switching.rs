@@ -1,6 +1,7 @@
-//! Relations and `sign()` against hand-derived switching: a relation whose guard sits at
-//! zero when the run starts takes the truth of the side the guard leaves to, and a
-//! Coulomb law written with `sign()` switches at events and sticks (Filippov).
+//! Relations, `sign()`, `floor()` and `ceil()` against hand-derived switching: a
+//! relation whose guard sits at zero when the run starts takes the truth of the side
+//! the guard leaves to, a Coulomb law written with `sign()` switches at events and
+//! sticks (Filippov), and a staircase of `floor`/`ceil` steps at events on its integers.
 
 use bgc_cli::args::SolverArgs;
 
@@ -69,4 +70,103 @@ fn a_loop_whose_condition_reads_its_unknown_takes_the_branch_of_the_solution() {
         -(1.0 - (-t / 3.0).exp())
     });
     assert!(worst < 1e-8, "max |v_C − closed form| = {worst}");
+}
+
+/// `|t − nearest integer|` of every recorded event, and how many there were.
+fn event_offsets(trace: &bgc_runtime::Trace, targets: &[f64]) -> Vec<f64> {
+    trace
+        .events
+        .iter()
+        .map(|e| {
+            targets
+                .iter()
+                .map(|&target| (e.t - target).abs())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
+#[test]
+fn floor_of_time_steps_at_events_on_the_integers() {
+    // i = floor(t) into c = 1: q = n(n − 1)/2 + n (t − n), n = floor(t).
+    let model = "tests/data/switching/floor_staircase.bg";
+    let system = build_model(model);
+    assert_eq!(system.helds.len(), 1, "floor(t) is held between events");
+    let trace = simulate(&system, &[], &SolverArgs::default());
+    let (q, i) = (column(&trace, &system, "q"), column(&trace, &system, "i"));
+    assert_eq!(trace.len(), 37, "every row of the 0.125 s grid over 4.5 s");
+    for ((&t, &q), &i) in trace.t.iter().zip(&q).zip(&i) {
+        let n = t.floor();
+        let exact = n * (n - 1.0) / 2.0 + n * (t - n);
+        assert!((q - exact).abs() < 1e-9, "q({t}) = {q} vs {exact}");
+        // On an integer the row is the one before the event, the step still to come.
+        if t != n {
+            assert_eq!(i, n, "i({t})");
+        }
+    }
+    assert!((q[36] - 8.0).abs() < 1e-9, "q(4.5) = {}", q[36]);
+    // One event per step of the staircase, each on its integer.
+    let offsets = event_offsets(&trace, &[1.0, 2.0, 3.0, 4.0]);
+    assert_eq!(offsets.len(), 4, "events: {:?}", trace.events);
+    for (e, offset) in trace.events.iter().zip(&offsets) {
+        assert!(*offset < 1e-9, "an event at t = {}", e.t);
+    }
+    let mut times: Vec<f64> = trace.events.iter().map(|e| e.t.round()).collect();
+    times.dedup();
+    assert_eq!(times, [1.0, 2.0, 3.0, 4.0]);
+}
+
+#[test]
+fn ceil_and_floor_of_a_falling_state_step_down_at_events() {
+    // q' = −ceil(q) from 2.5: slopes −3, −2, −1, switching where q reaches 2 (t = 1/6)
+    // and 1 (t = 2/3); floor(q) steps down at the same instants.
+    let model = "tests/data/switching/ceil_discharge.bg";
+    let system = build_model(model);
+    assert_eq!(system.helds.len(), 2, "ceil(q) and floor(q), each held");
+    let trace = simulate(&system, &[], &SolverArgs::default());
+    let (t1, t2) = (1.0 / 6.0, 2.0 / 3.0);
+    let exact = |t: f64| {
+        if t <= t1 {
+            2.5 - 3.0 * t
+        } else if t <= t2 {
+            2.0 - 2.0 * (t - t1)
+        } else {
+            1.0 - (t - t2)
+        }
+    };
+    let (q, level) = (
+        column(&trace, &system, "q"),
+        column(&trace, &system, "level"),
+    );
+    assert_eq!(trace.len(), 13, "every row of the 0.125 s grid over 1.5 s");
+    for ((&t, &q), &level) in trace.t.iter().zip(&q).zip(&level) {
+        assert!((q - exact(t)).abs() < 1e-9, "q({t}) = {q} vs {}", exact(t));
+        assert_eq!(level, exact(t).floor(), "level({t})");
+    }
+    assert!((q[12] - 1.0 / 6.0).abs() < 1e-9, "q(1.5) = {}", q[12]);
+    // ceil's and floor's relations cross together, twice.
+    let offsets = event_offsets(&trace, &[t1, t2]);
+    assert_eq!(offsets.len(), 4, "events: {:?}", trace.events);
+    for (e, offset) in trace.events.iter().zip(&offsets) {
+        assert!(*offset < 1e-9, "an event at t = {}", e.t);
+        assert!(!e.rising, "q only falls: {e:?}");
+    }
+}
+
+#[test]
+fn floor_under_noevent_or_of_a_constant_holds_nothing() {
+    let helds = |law: &str| {
+        let text =
+            format!("model M {{ param k = 2.5; Sf src (f = {law}); C cap (c = 1); src -> cap; }}");
+        let compiled = bgc_tests::compile::compile_text(&text);
+        let system = compiled
+            .system
+            .unwrap_or_else(|| panic!("{:?}", compiled.diags));
+        (system.helds.len(), system.relations.len())
+    };
+    assert_eq!(helds("floor(t) + ceil(t)"), (2, 4));
+    // One held value per distinct call: the same floor twice is one.
+    assert_eq!(helds("floor(t) * floor(t)"), (1, 2));
+    assert_eq!(helds("noevent(floor(t))"), (0, 0));
+    assert_eq!(helds("floor(k) * t"), (0, 0));
 }

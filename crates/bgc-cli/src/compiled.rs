@@ -231,6 +231,7 @@ mod run_tests {
                 value: NodeId(1),
             }],
             relations: vec![],
+            helds: vec![],
             jacobian: None,
             experiment: Experiment {
                 stop: Some(NodeId(0)),

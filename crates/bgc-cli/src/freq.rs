@@ -186,6 +186,7 @@ mod tests {
                 },
             ],
             relations: vec![],
+            helds: vec![],
             jacobian: with_jacobian
                 .then(|| vec![entry(0, 0, 19), entry(0, 1, 20), entry(1, 0, 22)]),
             experiment: Experiment::default(),

@@ -132,27 +132,27 @@ fn example_models() -> Vec<Case> {
         files.len() >= 15,
         "expected the 15 example models, found {files:?}"
     );
-    files
-        .into_iter()
-        .map(|file| {
-            let name = file.file_stem().unwrap().to_string_lossy().into_owned();
-            let args = ModelArgs {
-                file: file.clone(),
-                model: None,
-                libs: Vec::new(),
-                stdlib: None,
-            };
-            let (_, _, system) = pipeline::build(&args)
-                .unwrap_or_else(|e| panic!("{}: does not compile: {e:?}", file.display()));
-            let options = experiment_options(&system);
-            Case {
-                name,
-                system,
-                args: flags(&options),
-                options,
-            }
-        })
-        .collect()
+    files.into_iter().map(|file| file_case(&file)).collect()
+}
+
+/// The model of `file`, run with its experiment settings (the end time capped).
+fn file_case(file: &Path) -> Case {
+    let name = file.file_stem().unwrap().to_string_lossy().into_owned();
+    let args = ModelArgs {
+        file: file.to_path_buf(),
+        model: None,
+        libs: Vec::new(),
+        stdlib: None,
+    };
+    let (_, _, system) = pipeline::build(&args)
+        .unwrap_or_else(|e| panic!("{}: does not compile: {e:?}", file.display()));
+    let options = experiment_options(&system);
+    Case {
+        name,
+        system,
+        args: flags(&options),
+        options,
+    }
 }
 
 /// The model's experiment settings (as `bgc sim` reads them), with the end time capped.
@@ -266,6 +266,46 @@ fn every_example_model_compiled_matches_the_interpreter() {
         let what = &case.name;
         assert!(trace.status.is_ok(), "{what}: {:?}", trace.status);
         assert!(trace.stats.steps > 0, "{what}: no steps taken");
+    }
+}
+
+/// `floor` and `ceil` of values that change, held between the events where their
+/// argument reaches the next integer (`ode::Held`): the generated code refreshes them
+/// as the interpreter does, so the staircase and the discharge of
+/// tests/data/switching give the same CSV and counts from both, under an explicit and
+/// an implicit solver, over the whole run (every step of each staircase).
+#[test]
+fn held_floor_and_ceil_compiled_match_the_interpreter() {
+    if !cargo_available() {
+        println!("skipped: `cargo` is not on the PATH, so generated crates cannot be built");
+        return;
+    }
+    let mut cases = Vec::new();
+    for model in ["floor_staircase", "ceil_discharge"] {
+        let file = workspace_root().join(format!("tests/data/switching/{model}.bg"));
+        for solver in [SolverKind::Dopri5, SolverKind::Radau5] {
+            let mut case = file_case(&file);
+            assert_eq!(
+                case.system.helds.len(),
+                1 + usize::from(model == "ceil_discharge")
+            );
+            let stop = bgc_compiler::settings::settings(&case.system, &[])
+                .unwrap()
+                .stop;
+            case.options.t_end = stop.expect("an experiment stop");
+            case.options.solver = solver;
+            case.args = flags(&case.options);
+            case.name = format!("{model}_{}", solver.name());
+            cases.push(case);
+        }
+    }
+    let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("compiled-held");
+    let target = cache_dir().join("target");
+    build_workspace(&cases, &root, &target);
+    for case in &cases {
+        let trace = compare_backends(case, &root, &target);
+        assert!(trace.status.is_ok(), "{}: {:?}", case.name, trace.status);
+        assert_eq!(trace.events.len(), 4, "{}: {:?}", case.name, trace.events);
     }
 }
 

@@ -7,8 +7,9 @@
 //! 2. `steps` run in order, each filling algebraic variables `v`;
 //! 3. `derivatives[i]` gives dx_i/dt; `outputs` and `relations` read the same values.
 //!
-//! `Node::Mode(i)` is the current truth (1.0 or 0.0) of `relations[i]`: it changes only
-//! at events, so the right-hand side is smooth between events.
+//! `Node::Mode(i)` is the current truth (1.0 or 0.0) of `relations[i]`, and
+//! `Node::Held(i)` the value of `helds[i]` (a `floor` or `ceil`) as of the last event:
+//! both change only at events, so the right-hand side is smooth between events.
 
 pub use crate::graph::{BinOp, Func, UnOp};
 
@@ -34,6 +35,8 @@ pub enum Node {
     Var(u32),
     /// Truth of `relations[i]` as last switched (1.0 or 0.0).
     Mode(u32),
+    /// `helds[i]`: an integer, `floor` or `ceil` of its argument at the last event.
+    Held(u32),
     Unary(UnOp, NodeId),
     /// Arithmetic, `and`/`or` (on 0/1 values) and comparisons evaluated directly
     /// (those under `noevent`, or of constants), giving 1.0 or 0.0.
@@ -59,6 +62,9 @@ pub struct System {
     pub derivatives: Vec<NodeId>,
     pub outputs: Vec<Output>,
     pub relations: Vec<Relation>,
+    /// The `floor` and `ceil` of values that change during a run, each held between
+    /// the events of its two relations.
+    pub helds: Vec<Held>,
     /// d derivatives[row] / d states[col], sparse; `None` when not available
     /// (the runtime then differences numerically).
     pub jacobian: Option<Vec<JacEntry>>,
@@ -170,6 +176,32 @@ pub struct Relation {
     pub time: Option<NodeId>,
     /// Where it came from, for messages: `front.damper (law e = …)`.
     pub origin: String,
+}
+
+/// `floor(a)` or `ceil(a)` of an `a` that changes during a run, as in Modelica: an
+/// integer `k` read through `Node::Held`, and two relations that fire where `a` reaches
+/// the next integer above or below it (for floor, `a >= k + 1` and `a < k`; for ceil,
+/// `a > k` and `a <= k - 1`). `guard` is the one whose guard is `a - k`: at the start,
+/// and after every event, `k` becomes `k + floor(a - k)` (or `ceil`), which is `floor(a)`
+/// (or `ceil(a)`) at that state; the runtime never sees `k` between events change.
+#[derive(Clone, Copy, Debug)]
+pub struct Held {
+    /// `Func::Floor` or `Func::Ceil`.
+    pub func: Func,
+    /// The relation whose guard is `a - k`.
+    pub guard: u32,
+    /// The other relation, `k ± 1` away.
+    pub other: u32,
+}
+
+impl Held {
+    /// The held value after an event, from `k` and the guard `a - k` there.
+    pub fn refreshed(self, k: f64, guard: f64) -> f64 {
+        match self.func {
+            Func::Ceil => k + guard.ceil(),
+            _ => k + guard.floor(),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug)]

@@ -18,7 +18,8 @@ pub struct Evaluation {
 const NEWTON_ITERATIONS: usize = 60;
 
 /// Evaluate the system at time `t`, states `x`, parameter values `params` (see
-/// [`param_values`]) and modes `modes` (1.0 or 0.0 per relation).
+/// [`param_values`]) and modes `modes` (1.0 or 0.0 per relation, then the value of
+/// each held `floor`/`ceil`, as [`initial_modes`] gives them).
 pub fn evaluate(sys: &System, t: f64, x: &[f64], params: &[f64], modes: &[f64]) -> Evaluation {
     let mut ev = Evaluator {
         sys,
@@ -103,17 +104,25 @@ pub fn initial_states(sys: &System, params: &[f64]) -> Vec<f64> {
     sys.states.iter().map(|s| ev.eval(s.init)).collect()
 }
 
-/// Modes consistent with (t, x): each relation's truth, iterated to a fixed point
-/// because a relation may read other modes.
+/// Modes consistent with (t, x): each relation's truth, then each held value
+/// (`ode::Held::refreshed`), iterated to a fixed point because a relation may read
+/// other modes.
 pub fn initial_modes(sys: &System, t: f64, x: &[f64], params: &[f64]) -> Vec<f64> {
-    let mut modes = vec![0.0; sys.relations.len()];
-    for _ in 0..=sys.relations.len() {
+    let n = sys.relations.len();
+    let mut modes = vec![0.0; n + sys.helds.len()];
+    for _ in 0..=modes.len() {
         let guards = evaluate(sys, t, x, params, &modes).guards;
+        let held = sys
+            .helds
+            .iter()
+            .enumerate()
+            .map(|(i, h)| h.refreshed(modes[n + i], guards[h.guard as usize]));
         let next: Vec<f64> = sys
             .relations
             .iter()
             .zip(&guards)
             .map(|(r, &g)| f64::from(r.op.holds(g)))
+            .chain(held)
             .collect();
         if next == modes {
             break;
@@ -146,6 +155,7 @@ impl Evaluator<'_> {
             // Not cached: a Newton block changes its variables between iterations.
             Node::Var(i) => return self.vars[i as usize],
             Node::Mode(i) => self.modes[i as usize],
+            Node::Held(i) => self.modes[self.sys.relations.len() + i as usize],
             Node::Unary(UnOp::Neg, a) => -self.eval(a),
             Node::Unary(UnOp::Not, a) => f64::from(self.eval(a) == 0.0),
             Node::Binary(op, a, b) => {

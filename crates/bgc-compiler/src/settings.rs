@@ -83,7 +83,9 @@ impl<'a> Constants<'a> {
             let v = match node {
                 Node::Const(c) => c,
                 Node::Param(i) => self.params.get(i as usize).copied().unwrap_or(f64::NAN),
-                Node::Time | Node::State(_) | Node::Var(_) | Node::Mode(_) => f64::NAN,
+                Node::Time | Node::State(_) | Node::Var(_) | Node::Mode(_) | Node::Held(_) => {
+                    f64::NAN
+                }
                 Node::Unary(UnOp::Neg, _) => -arg(0),
                 Node::Unary(UnOp::Not, _) => f64::from(arg(0) == 0.0),
                 Node::Binary(op, _, _) => fold(op, arg(0), arg(1)),

@@ -132,6 +132,8 @@ impl Evaluator<'_> {
             // Not cached: a loop's variables are set twice (see `newton_tangent`).
             Node::Var(i) => return self.vars[i as usize],
             Node::Mode(i) => Dual::constant(self.modes[i as usize]),
+            // Held at the operating point: a step function has no slope there.
+            Node::Held(i) => Dual::constant(self.modes[self.sys.relations.len() + i as usize]),
             Node::Unary(UnOp::Neg, a) => {
                 let a = self.eval(a);
                 Dual { v: -a.v, d: -a.d }

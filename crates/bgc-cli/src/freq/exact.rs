@@ -122,7 +122,9 @@ fn symbolic_jacobian(
         return Ok(None);
     };
     let mut program = Program::new(sys, overrides).map_err(|e| e.to_string())?;
-    for (i, &m) in modes.iter().enumerate() {
+    // The held floors and ceils at (t, x); then the modes as given.
+    program.init_modes(t, x);
+    for (i, &m) in modes.iter().take(sys.relations.len()).enumerate() {
         program.set_mode(i, m != 0.0);
     }
     let mut values = vec![0.0; entries.len()];

@@ -7,7 +7,7 @@ use super::code::{Printer, pair_slots, splits};
 use super::mangle::{Mangler, comment};
 use crate::interp::lower::output_nodes;
 use crate::interp::program::{Instr, Lowered, Reg};
-use crate::ode::{self, CmpOp};
+use crate::ode::{self, CmpOp, Func};
 
 /// The text of `src/lib.rs` for `sys` lowered as `lowered`.
 pub fn library(sys: &ode::System, lowered: &Lowered) -> String {
@@ -124,6 +124,16 @@ fn header(p: &mut Printer, sys: &ode::System) {
         l.newton_sizes.len(),
         strings(block_vars)
     ));
+    let helds: Vec<String> = sys
+        .helds
+        .iter()
+        .map(|h| format!("({}, {}, {})", h.func == Func::Ceil, h.guard, h.other))
+        .collect();
+    p.line(&format!(
+        "/// Per held floor (false) or ceil (true): the relation whose guard is `a - k`, and the other.\nconst HELDS: [(bool, usize, usize); {}] = [{}];",
+        helds.len(),
+        helds.join(", ")
+    ));
     let sizes: Vec<String> = l.newton_sizes.iter().map(|n| n.to_string()).collect();
     p.line(&format!(
         "const BLOCK_SIZES: [usize; {}] = [{}];",
@@ -163,6 +173,30 @@ fn after_crossing(op: u8, rising: bool) -> bool {
     match op { 0 | 1 => !rising, 2 | 3 => rising, 4 => false, _ => true }
 }
 
+/// `ode::Held::refreshed` for every held value, in `modes` past the relations' own,
+/// from the guards at (t, x); again while one changes, as a held value may read another.
+fn refresh_helds(model: &mut Model, t: f64, x: &[f64]) {
+    let n = RELATION_OPS.len();
+    for _ in 0..=HELDS.len() {
+        if HELDS.is_empty() {
+            return;
+        }
+        let mut g = std::mem::take(&mut model.scratch);
+        model.roots(t, x, &mut g);
+        let mut changed = false;
+        for (i, &(ceil, guard, _)) in HELDS.iter().enumerate() {
+            let k = model.modes[n + i];
+            let next = if ceil { k + g[guard].ceil() } else { k + g[guard].floor() };
+            changed |= next.to_bits() != k.to_bits();
+            model.modes[n + i] = next;
+        }
+        model.scratch = g;
+        if !changed {
+            return;
+        }
+    }
+}
+
 fn list(names: &[&str]) -> String {
     if names.is_empty() { "none".to_string() } else { names.join(", ") }
 }
@@ -191,7 +225,7 @@ fn model_struct(p: &mut Printer, sys: &ode::System, n_pairs: usize) {
     p.line(&model_struct_text(
         sys.params.len(),
         l.n_derived,
-        sys.relations.len(),
+        l.modes.len(),
         n_pairs,
     ));
     p.line("impl Model {");
@@ -204,10 +238,7 @@ fn model_struct(p: &mut Printer, sys: &ode::System, n_pairs: usize) {
     ));
     p.line(&format!("            derived: [0.0; {}],", l.n_derived));
     p.line(&format!("            pairs: [0.0; {n_pairs}],"));
-    p.line(&format!(
-        "            modes: [0.0; {}],",
-        sys.relations.len()
-    ));
+    p.line(&format!("            modes: [0.0; {}],", l.modes.len()));
     p.line(
         "            newton: BLOCK_SIZES.iter().map(|&n| newton::NewtonWork::new(n)).collect(),",
     );
@@ -457,6 +488,7 @@ fn system_impl(p: &mut Printer, sys: &ode::System) {
 }
 
 const INIT_AND_EVENTS: &str = "    fn init_modes(&mut self, t: f64, x: &[f64]) {
+        refresh_helds(self, t, x);
         let mut g = std::mem::take(&mut self.scratch);
         self.roots(t, x, &mut g);
         for (i, &op) in RELATION_OPS.iter().enumerate() {
@@ -469,9 +501,21 @@ const INIT_AND_EVENTS: &str = "    fn init_modes(&mut self, t: f64, x: &[f64]) {
         out.extend(self.event_times.iter().filter(|(t, _)| (t0..=t_end).contains(t)));
     }
 
-    fn apply_event(&mut self, _t: f64, _x: &mut [f64], crossings: &[Crossing]) -> bool {
+    fn apply_event(&mut self, t: f64, x: &mut [f64], crossings: &[Crossing]) -> bool {
         for c in crossings {
             self.modes[c.root] = if after_crossing(RELATION_OPS[c.root], c.rising) { 1.0 } else { 0.0 };
+        }
+        if !HELDS.is_empty() {
+            refresh_helds(self, t, x);
+            // A held value's two relations read it: their modes follow its new value.
+            let mut g = std::mem::take(&mut self.scratch);
+            self.roots(t, x, &mut g);
+            for &(_, guard, other) in HELDS.iter() {
+                for r in [guard, other] {
+                    self.modes[r] = if holds(RELATION_OPS[r], g[r]) { 1.0 } else { 0.0 };
+                }
+            }
+            self.scratch = g;
         }
         true
     }

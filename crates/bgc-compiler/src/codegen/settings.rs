@@ -75,7 +75,9 @@ fn value(node: Node) -> String {
         Node::Const(c) => float_literal(c),
         Node::Param(i) => format!("p[{i}]"),
         // The frontend reports settings that read these; NaN as `crate::settings`.
-        Node::Time | Node::State(_) | Node::Var(_) | Node::Mode(_) => "f64::NAN".into(),
+        Node::Time | Node::State(_) | Node::Var(_) | Node::Mode(_) | Node::Held(_) => {
+            "f64::NAN".into()
+        }
         Node::Unary(UnOp::Neg, a) => format!("-{}", n(a)),
         Node::Unary(UnOp::Not, a) => truth(format!("{} == 0.0", n(a))),
         Node::Binary(op, a, b) => {

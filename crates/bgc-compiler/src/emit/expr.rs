@@ -64,6 +64,7 @@ fn write(sys: &System, id: NodeId, context: u8, out: &mut String) {
         Node::State(i) => out.push_str(&sys.states[i as usize].name),
         Node::Var(i) => out.push_str(&sys.vars[i as usize].name),
         Node::Mode(i) => out.push_str(&format!("ev{i}")),
+        Node::Held(i) => out.push_str(&format!("held{i}")),
         Node::Unary(op, a) => {
             open(out, 6);
             out.push_str(if op == UnOp::Neg { "-" } else { "not " });

@@ -13,9 +13,10 @@
 //!   "events": [{ "index": int, "op": "<"|"<="|">"|">="|"=="|"!=", "lhs": Expr, "rhs": Expr, "time": Expr|null, "origin" }],
 //!   "jacobian": null | { "pattern": [[row, col]], "entries": [{ "row", "col", "value": Expr }] },
 //!   "experiment": { "start", "stop", "interval", "solver", "rtol", "atol", "max_step" } (null when unset;
-//!                   numbers at the params' defaults) }
+//!                   numbers at the params' defaults),
+//!   "held": [{ "index": int, "call": "floor"|"ceil", "guard": int, "other": int }] }
 //! Expr = { "text": str, "tree": Tree }
-//! Tree = {"const": num} | {"time": true} | {"param": int} | {"state": int} | {"var": int} | {"mode": int}
+//! Tree = {"const": num} | {"time": true} | {"param": int} | {"state": int} | {"var": int} | {"mode": int} | {"held": int}
 //!      | {"op": "neg"|"not", "args": [Tree]} | {"op": "+"|"-"|"*"|"/"|"^"|"<"|…|"and"|"or", "args": [Tree, Tree]}
 //!      | {"call": fname, "args": [Tree…]} | {"op": "if", "args": [cond, then, else]}
 //! ```
@@ -68,6 +69,9 @@ pub fn json(sys: &System) -> Value {
             "start": e.start, "stop": e.stop, "interval": e.interval, "solver": e.solver,
             "rtol": e.rtol, "atol": e.atol, "max_step": e.max_step,
         },
+        "held": sys.helds.iter().enumerate().map(|(i, h)| json!({
+            "index": i, "call": h.func.name(), "guard": h.guard, "other": h.other,
+        })).collect::<Vec<_>>(),
     })
 }
 
@@ -84,6 +88,7 @@ fn tree(sys: &System, id: NodeId) -> Value {
         Node::State(i) => json!({ "state": i }),
         Node::Var(i) => json!({ "var": i }),
         Node::Mode(i) => json!({ "mode": i }),
+        Node::Held(i) => json!({ "held": i }),
         Node::Unary(op, a) => {
             json!({ "op": if op == UnOp::Neg { "neg" } else { "not" }, "args": [tree(sys, a)] })
         }

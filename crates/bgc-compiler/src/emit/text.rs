@@ -94,6 +94,20 @@ pub fn text(sys: &System) -> String {
             );
         }
     }
+    if !sys.helds.is_empty() {
+        out.push_str("\nheld between events:\n");
+        for (i, h) in sys.helds.iter().enumerate() {
+            let r = &sys.relations[h.guard as usize];
+            let _ = writeln!(
+                out,
+                "  held{i} = {}({})  // steps at ev{} and ev{}",
+                h.func.name(),
+                expression(sys, r.lhs),
+                h.guard.min(h.other),
+                h.guard.max(h.other)
+            );
+        }
+    }
     match &sys.jacobian {
         Some(entries) => {
             let _ = writeln!(out, "\njacobian: {} structural non-zeros", entries.len());

@@ -196,6 +196,7 @@ pub fn assemble(ctx: &mut Ctx<'_>, blocks: &[Block], deps: &Deps) -> ode::System
         derivatives,
         outputs,
         relations,
+        helds: std::mem::take(&mut ctx.helds),
         jacobian,
         experiment,
     }

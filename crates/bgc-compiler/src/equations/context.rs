@@ -11,7 +11,7 @@ use super::codes;
 use super::dag::{Dag, FastMap};
 use crate::causality::Assignment;
 use crate::graph::{BinOp, BondGraph, BondId, ElementId, ElementKind, Expr, Func, SignalId, UnOp};
-use crate::ode::{CmpOp, Node, NodeId, StateKind};
+use crate::ode::{self, CmpOp, Node, NodeId, StateKind};
 
 /// How an unknown is determined.
 #[derive(Clone, Copy, Debug)]
@@ -102,6 +102,9 @@ pub struct Ctx<'g> {
     pub states: Vec<StateDraft>,
     pub state_of: Vec<Option<StateRef>>,
     pub relations: Vec<RelationDraft>,
+    /// The held `floor`s and `ceil`s met so far, by function and argument.
+    pub helds: Vec<ode::Held>,
+    held_index: FastMap<(bool, NodeId), u32>,
     /// Keyed by the operator's discriminant (`CmpOp` has no `Hash`) and both sides.
     relation_index: FastMap<(u8, NodeId, NodeId), u32>,
     /// Unknown → the unknown that is its time derivative.
@@ -140,6 +143,8 @@ impl<'g> Ctx<'g> {
             states: Vec::new(),
             state_of: vec![None; graph.elements.len()],
             relations: Vec::new(),
+            helds: Vec::new(),
+            held_index: FastMap::default(),
             relation_index: FastMap::default(),
             derivative_of: FastMap::default(),
             diags: Vec::new(),
@@ -267,6 +272,12 @@ impl<'g> Ctx<'g> {
                     [a] if *f == Func::Sign && !direct && !self.is_constant(*a) => {
                         self.sign_with_events(*a, origin)
                     }
+                    [a] if matches!(f, Func::Floor | Func::Ceil)
+                        && !direct
+                        && !self.is_constant(*a) =>
+                    {
+                        self.held_with_events(*f, *a, origin)
+                    }
                     [a] => self.dag.call1(*f, *a),
                     [a, b] => self.dag.call2(*f, *a, *b),
                     _ => panic!(
@@ -318,6 +329,46 @@ impl<'g> Ctx<'g> {
         self.dag.if_(positive, one, otherwise)
     }
 
+    /// `floor(a)` or `ceil(a)` as a held integer `k` (`ode::Held`) with two relations
+    /// that fire where `a` reaches the next integer above or below `k`, as in
+    /// Modelica: the staircase steps at events, so the integrator never steps across
+    /// a jump. Identical calls share one.
+    fn held_with_events(&mut self, f: Func, a: NodeId, origin: &str) -> NodeId {
+        let key = (f == Func::Ceil, a);
+        if let Some(&i) = self.held_index.get(&key) {
+            return self.dag.intern(Node::Held(i));
+        }
+        let i = self.helds.len() as u32;
+        let k = self.dag.intern(Node::Held(i));
+        let one = self.dag.one();
+        let (guard, other) = if f == Func::Ceil {
+            // ceil(a) = k while k - 1 < a <= k.
+            let below = self.dag.sub(k, one);
+            (
+                self.relation(CmpOp::Gt, a, k, origin),
+                self.relation(CmpOp::Le, a, below, origin),
+            )
+        } else {
+            // floor(a) = k while k <= a < k + 1.
+            let above = self.dag.add(k, one);
+            (
+                self.relation(CmpOp::Lt, a, k, origin),
+                self.relation(CmpOp::Ge, a, above, origin),
+            )
+        };
+        let index = |mode: NodeId| match self.dag.node(mode) {
+            Node::Mode(r) => r,
+            _ => unreachable!("a relation is a mode node"),
+        };
+        self.helds.push(ode::Held {
+            func: f,
+            guard: index(guard),
+            other: index(other),
+        });
+        self.held_index.insert(key, i);
+        k
+    }
+
     /// The mode node of relation `lhs op rhs`, sharing identical relations.
     fn relation(&mut self, op: CmpOp, lhs: NodeId, rhs: NodeId, origin: &str) -> NodeId {
         let key = (op as u8, lhs, rhs);
@@ -349,7 +400,7 @@ impl<'g> Ctx<'g> {
         let node = self.dag.node(id);
         let constant = match node {
             Node::Const(_) | Node::Param(_) => true,
-            Node::Time | Node::State(_) | Node::Var(_) | Node::Mode(_) => false,
+            Node::Time | Node::State(_) | Node::Var(_) | Node::Mode(_) | Node::Held(_) => false,
             _ => super::dag::children(node).all(|c| self.is_constant(c)),
         };
         if self.constant_memo.len() <= id.index() {

@@ -23,7 +23,7 @@ pub fn derive(
     }
     let node = dag.node(root);
     let d = match node {
-        Node::Const(_) | Node::Mode(_) => dag.zero(),
+        Node::Const(_) | Node::Mode(_) | Node::Held(_) => dag.zero(),
         Node::Time | Node::Param(_) | Node::State(_) | Node::Var(_) => leaf(dag, node),
         Node::Unary(UnOp::Neg, a) => {
             let da = derive(dag, a, memo, leaf);

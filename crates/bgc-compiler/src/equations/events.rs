@@ -69,7 +69,7 @@ fn reads_time_alone(dag: &Dag, root: NodeId) -> bool {
             continue;
         }
         match dag.node(id) {
-            Node::State(_) | Node::Var(_) | Node::Mode(_) => return false,
+            Node::State(_) | Node::Var(_) | Node::Mode(_) | Node::Held(_) => return false,
             node => stack.extend(children(node)),
         }
     }

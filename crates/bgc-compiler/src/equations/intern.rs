@@ -50,6 +50,7 @@ fn words(node: Node) -> (u64, u64) {
         Node::State(i) => (pack(3, 0, i), 0),
         Node::Var(i) => (pack(4, 0, i), 0),
         Node::Mode(i) => (pack(5, 0, i), 0),
+        Node::Held(i) => (pack(11, 0, i), 0),
         Node::Unary(op, a) => (pack(6, op as u64, a.0), 0),
         Node::Binary(op, a, b) => (pack(7, op as u64, a.0), u64::from(b.0)),
         Node::Call1(f, a) => (pack(8, f as u64, a.0), 0),

@@ -231,7 +231,9 @@ impl Chain<'_> {
         // Leaves are not memoized: their rule is as cheap as a lookup (a variable's
         // partial is kept in `partials`), and it gives the same node every time.
         match node {
-            Node::Const(_) | Node::Mode(_) | Node::Time | Node::Param(_) => self.zero,
+            Node::Const(_) | Node::Mode(_) | Node::Held(_) | Node::Time | Node::Param(_) => {
+                self.zero
+            }
             Node::State(s) => {
                 if s == col {
                     dag.one()
@@ -282,7 +284,9 @@ impl Chain<'_> {
                 let db = self.partial(dag, b, col, bit);
                 dag.if_(c, da, db)
             }
-            Node::Const(_) | Node::Mode(_) | Node::Time | Node::Param(_) => self.zero,
+            Node::Const(_) | Node::Mode(_) | Node::Held(_) | Node::Time | Node::Param(_) => {
+                self.zero
+            }
             Node::State(_) | Node::Var(_) => unreachable!("leaves are handled by partial"),
         };
         self.memo.insert(root, d);

@@ -125,7 +125,12 @@ pub fn read_vars(
 fn leaf_var(dag: &Dag, id: NodeId) -> Option<Option<u32>> {
     match dag.node(id) {
         Node::Var(v) => Some(Some(v)),
-        Node::Const(_) | Node::Time | Node::Param(_) | Node::State(_) | Node::Mode(_) => Some(None),
+        Node::Const(_)
+        | Node::Time
+        | Node::Param(_)
+        | Node::State(_)
+        | Node::Mode(_)
+        | Node::Held(_) => Some(None),
         _ => None,
     }
 }

@@ -196,7 +196,8 @@ impl<'a> Lowerer<'a> {
         l.var_regs = (0..sys.vars.len() as u32)
             .map(|i| l.new_reg(RegKind::Var(i)))
             .collect();
-        l.mode_regs = (0..sys.relations.len() as u32)
+        // Past the relations' modes, the held floors and ceils (`ode::Held`).
+        l.mode_regs = (0..(sys.relations.len() + sys.helds.len()) as u32)
             .map(|i| l.new_reg(RegKind::Mode(i)))
             .collect();
         l
@@ -231,7 +232,9 @@ impl<'a> Lowerer<'a> {
             let (folded, invariant) = match *node {
                 Node::Const(v) => (Some(v), true),
                 Node::Param(_) => (None, true),
-                Node::Time | Node::State(_) | Node::Var(_) | Node::Mode(_) => (None, false),
+                Node::Time | Node::State(_) | Node::Var(_) | Node::Mode(_) | Node::Held(_) => {
+                    (None, false)
+                }
                 Node::Unary(op, a) => (
                     self.folded[al(a)].map(|x| fold_unary(op, x)),
                     self.invariant[al(a)],
@@ -315,6 +318,7 @@ impl<'a> Lowerer<'a> {
             Node::State(i) => Some(self.state_regs[i as usize]),
             Node::Var(i) => Some(self.var_regs[i as usize]),
             Node::Mode(i) => Some(self.mode_regs[i as usize]),
+            Node::Held(i) => Some(self.mode_regs[self.sys.relations.len() + i as usize]),
             _ => None,
         }
     }
@@ -359,7 +363,12 @@ impl<'a> Lowerer<'a> {
             let node = &self.sys.nodes[n];
             match node {
                 Node::Var(v) => vars.push(*v),
-                Node::Const(_) | Node::Time | Node::Param(_) | Node::State(_) | Node::Mode(_) => {}
+                Node::Const(_)
+                | Node::Time
+                | Node::Param(_)
+                | Node::State(_)
+                | Node::Mode(_)
+                | Node::Held(_) => {}
                 _ if runtime && self.invariant[n] => {}
                 _ => {
                     out.push(n);

@@ -76,6 +76,8 @@ pub struct Program {
     regs: Buffer,
     solver: Solver,
     ops: Vec<CmpOp>,
+    /// The held floors and ceils, whose values follow the modes in `code.modes`.
+    helds: Vec<ode::Held>,
     pattern: Option<Vec<(u32, u32)>>,
     event_times: Vec<(f64, usize)>,
     state_names: Vec<String>,
@@ -194,6 +196,7 @@ impl Program {
             regs: Buffer::new(regs),
             solver,
             ops: sys.relations.iter().map(|r| r.op).collect(),
+            helds: sys.helds.clone(),
             pattern: sys
                 .jacobian
                 .as_ref()
@@ -418,6 +421,33 @@ pub(crate) fn resolve_overrides(
     Ok(values)
 }
 
+impl Program {
+    /// Each held floor or ceil becomes its function of its argument at (t, x), from
+    /// its guard `a - k` (`ode::Held::refreshed`); again while one changes, as a held
+    /// value may read another.
+    fn refresh_helds(&mut self, t: f64, x: &[f64]) {
+        let n = self.ops.len();
+        for _ in 0..=self.helds.len() {
+            if self.helds.is_empty() {
+                return;
+            }
+            self.eval(t, x, Which::Roots, &mut []);
+            let mut changed = false;
+            for (i, h) in self.helds.iter().enumerate() {
+                let g = self.regs.slice()[self.plans.roots.plan.result(h.guard as usize)];
+                let reg = self.code.modes[n + i] as usize;
+                let k = self.regs.slice()[reg];
+                let next = h.refreshed(k, g);
+                changed |= next.to_bits() != k.to_bits();
+                self.regs.slice_mut()[reg] = next;
+            }
+            if !changed {
+                return;
+            }
+        }
+    }
+}
+
 impl System for Program {
     fn n_states(&self) -> usize {
         self.code.states.len()
@@ -438,6 +468,7 @@ impl System for Program {
     }
 
     fn init_modes(&mut self, t: f64, x: &[f64]) {
+        self.refresh_helds(t, x);
         self.eval(t, x, Which::Roots, &mut []);
         for (i, op) in self.ops.iter().enumerate() {
             let g = self.regs.slice()[self.plans.roots.plan.result(i)];
@@ -470,10 +501,23 @@ impl System for Program {
         );
     }
 
-    fn apply_event(&mut self, _t: f64, _x: &mut [f64], crossings: &[Crossing]) -> bool {
+    fn apply_event(&mut self, t: f64, x: &mut [f64], crossings: &[Crossing]) -> bool {
         for c in crossings {
             let on = self.ops[c.root].after_crossing(c.rising);
             self.set_mode(c.root, on);
+        }
+        if !self.helds.is_empty() {
+            self.refresh_helds(t, x);
+            // A held value's two relations read it: their modes follow its new value.
+            self.eval(t, x, Which::Roots, &mut []);
+            for i in 0..self.helds.len() {
+                let h = self.helds[i];
+                for r in [h.guard as usize, h.other as usize] {
+                    let g = self.regs.slice()[self.plans.roots.plan.result(r)];
+                    let on = self.ops[r].holds(g);
+                    self.set_mode(r, on);
+                }
+            }
         }
         true
     }

@@ -24,7 +24,8 @@ pub enum RegKind {
     State(u32),
     /// Algebraic variable `vars[i]`.
     Var(u32),
-    /// Truth of `relations[i]` (1.0 or 0.0).
+    /// Truth of `relations[i]` (1.0 or 0.0); past the relations, the value of
+    /// `helds[i - relations.len()]`.
     Mode(u32),
     /// A temporary holding the value of DAG node `n`.
     Temp(u32),

@@ -25,6 +25,7 @@ impl Builder {
                 derivatives: Vec::new(),
                 outputs: Vec::new(),
                 relations: Vec::new(),
+                helds: Vec::new(),
                 jacobian: None,
                 experiment: Experiment::default(),
             },

@@ -92,6 +92,7 @@ impl Lowerer<'_> {
                     | Node::State(_)
                     | Node::Var(_)
                     | Node::Mode(_)
+                    | Node::Held(_)
             )
     }
 
