@@ -112,3 +112,26 @@ fn check_reports_an_unused_capsule_and_sim_still_runs_the_model() {
         assert_eq!(row[1], 0.5, "{csv}");
     }
 }
+
+#[test]
+fn check_reports_a_broken_function_that_nothing_calls() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Column 20: the `n` of `nowhere` in "fn unused(x) = x * nowhere;", by hand.
+    write(
+        tmp.path(),
+        "lib/fns.bg",
+        &format!("{LEVER}fn unused(x) = x * nowhere;\n"),
+    );
+    let out = bgc(tmp.path(), &["check", "lib/fns.bg"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("error[R008]: unknown name `nowhere` in function `unused`"),
+        "{err}"
+    );
+    assert!(err.contains("lib/fns.bg:2:20"), "{err}");
+    assert!(
+        err.contains("error: could not compile `lib/fns.bg` (1 error)"),
+        "{err}"
+    );
+}

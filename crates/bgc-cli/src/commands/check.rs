@@ -3,7 +3,8 @@
 //! Besides parse, resolve, flatten and causality (LANGUAGE.md §8), check also runs
 //! equation generation, so a model that checks clean also compiles. The file's
 //! capsules that its model does not use (all of them, in a library without a model)
-//! are flattened on their own, so a mistake in one is found before a model uses it.
+//! are flattened on their own, and each of its functions is lowered on its own, so a
+//! mistake in one is found before a model uses it.
 
 use crate::args::ModelArgs;
 use crate::error::CliError;

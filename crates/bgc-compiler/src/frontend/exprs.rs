@@ -64,6 +64,10 @@ struct FnEnv<'a> {
     name: &'a str,
     bindings: HashMap<&'a str, Expr>,
     depth: usize,
+    /// False for a body checked on its own: the functions it calls are checked on
+    /// their own too, so they are not inlined (a chain of N would cost N² and give
+    /// the nesting error N times; a body calling another twice, 2^depth).
+    inline: bool,
 }
 
 /// Something variable an expression reads.
@@ -159,6 +163,32 @@ impl<'a> Flattener<'a> {
         self.diags.push(diag);
     }
 
+    /// The body of function `index` of `module` lowered once on its own, each
+    /// parameter bound to a placeholder: what a call of it would report about its own
+    /// text, for `bgc check` of a function that nothing calls. The functions it calls
+    /// are checked for existence and arity, not inlined. It reads no scope (a body
+    /// reads only its parameters, `t` and `pi`), so none need exist.
+    pub fn check_fn_alone(&mut self, module: usize, index: usize) {
+        if self.recursive_fns.contains(&(module, index)) {
+            // Reported once for its cycle (R012), and never inlined.
+            return;
+        }
+        let def = self.modules.fn_def(module, index);
+        let env = FnEnv {
+            module,
+            name: &def.name.name,
+            bindings: def
+                .params
+                .iter()
+                .map(|p| (p.name.as_str(), POISON))
+                .collect(),
+            depth: 1,
+            inline: false,
+        };
+        let mut ctx = Ctx::new(0, None, Limit::Any);
+        self.lower(&def.body, &mut ctx, Some(&env));
+    }
+
     fn lower_fn_name(
         &mut self,
         segments: &'a [ast::Ident],
@@ -221,7 +251,7 @@ impl<'a> Flattener<'a> {
             let lowered = args.iter().map(|a| self.lower(a, ctx, env)).collect();
             return Expr::Call(builtin, lowered);
         }
-        let module = env.map_or(self.scopes[ctx.scope].module, |env| env.module);
+        let module = env.map_or_else(|| self.scopes[ctx.scope].module, |env| env.module);
         match self.modules.item(module, name) {
             Some(ItemRef::Fn {
                 module: fmodule,
@@ -233,6 +263,12 @@ impl<'a> Flattener<'a> {
                 let def = self.modules.fn_def(fmodule, index);
                 if args.len() != def.params.len() {
                     self.push_arity(func, def.params.len(), args.len());
+                    return POISON;
+                }
+                if env.is_some_and(|env| !env.inline) {
+                    for arg in args {
+                        self.lower(arg, ctx, env);
+                    }
                     return POISON;
                 }
                 let depth = env.map_or(0, |env| env.depth) + 1;
@@ -255,6 +291,7 @@ impl<'a> Flattener<'a> {
                     name: &def.name.name,
                     bindings,
                     depth,
+                    inline: true,
                 };
                 self.lower(&def.body, ctx, Some(&inner))
             }

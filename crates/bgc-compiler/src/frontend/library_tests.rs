@@ -217,3 +217,58 @@ fn capsules_checked_alone_share_one_model_s_size_cap() {
         "{out}"
     );
 }
+
+/// A function nothing calls is lowered on its own, with the diagnostics (and codes) a
+/// call of it would give; one that is called is reported once, from its call.
+#[test]
+fn functions_nothing_calls_are_checked_as_called_ones_are() {
+    check_lib(
+        "fn unused(x) = x * nowhere;\n\
+         fn typo(x) = sine(x);\n\
+         fn many(x) = sin(x, x);\n\
+         fn inner(x) = x + missing;\n\
+         fn outer(x) = inner(x) * t * pi;",
+        expect![[r#"
+            graph: false
+            --
+            R008 1:20 unknown name `nowhere` in function `unused`
+            R010 2:14 unknown function `sine`
+            R011 3:14 `sin` takes 1 argument, but 2 were given
+            R008 4:19 unknown name `missing` in function `inner`
+        "#]],
+    );
+    // A chain is checked link by link, not inlined from each link: the nesting limit
+    // is a property of calls, and none is made here.
+    let chain: String = (0..200)
+        .map(|i| format!("fn f{i}(x) = f{}(x) + f{}(x);\n", i + 1, i + 1))
+        .chain(["fn f200(x) = x;\n".to_string()])
+        .collect();
+    check_lib(
+        &chain,
+        expect![[r#"
+            graph: false
+            --
+        "#]],
+    );
+    // Called by the model: reported from the call only.
+    expect![[r#"
+        graph: false
+        R008 1:18 unknown name `nowhere` in function `used`
+        --
+    "#]]
+    .assert_eq(&run(
+        "fn used(x) = x * nowhere;\nmodel M { Se s (e = used(1)); I m (m = 1); s -> m; }",
+        &[],
+        None,
+    ));
+    // A clean function beside a model adds nothing.
+    expect![[r#"
+        graph: true
+        --
+    "#]]
+    .assert_eq(&run(
+        "fn twice(x) = 2*x*t;\nmodel M { Se s (e = 1); I m (m = 1); s -> m; }",
+        &[],
+        None,
+    ));
+}

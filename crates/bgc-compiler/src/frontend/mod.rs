@@ -77,9 +77,10 @@ pub struct Checked {
     pub capsules: Vec<Diagnostic>,
 }
 
-/// [`lower`] for `bgc check`: also flatten every capsule of `main` that the model does
-/// not reach, once, with its defaults and its ports left open (a parameter without a
-/// default stays unset, as no front-end check reads a value). A file without a model
+/// [`lower`] for `bgc check`: also lower every function of `main` on its own, and
+/// flatten every capsule of `main` that the model does not reach, once, with its
+/// defaults and its ports left open (a parameter without a default stays unset, as
+/// no front-end check reads a value). A file without a model
 /// is a library: its capsules are checked and no model is asked for. Together the
 /// capsules flattened alone get one model's size cap; those past it get a note.
 pub fn check(world: &mut dyn World, main: FileId, model: Option<&str>) -> Checked {
@@ -126,6 +127,9 @@ pub fn check(world: &mut dyn World, main: FileId, model: Option<&str>) -> Checke
         spent = spent.saturating_add(sizes.of(&modules, (0, index)).min(size::MAX_ELEMENTS));
         flatten(&modules, 0, index, recursive.clone(), &mut capsules);
     }
+    // Every function of the file on its own: one that nothing calls would otherwise go
+    // unchecked. A called one said the same from its calls, dropped as repeats below.
+    check_functions(&modules, recursive, &mut capsules);
     drop_in_background(modules);
     // An imported capsule that the model and a capsule both use says the same twice.
     let capsules = distinct_after(&diags, capsules);
@@ -134,6 +138,36 @@ pub fn check(world: &mut dyn World, main: FileId, model: Option<&str>) -> Checke
         diags,
         capsules,
     }
+}
+
+/// Lower the body of each function of the main file once on its own (see
+/// `Flattener::check_fn_alone`).
+fn check_functions(
+    modules: &Modules,
+    recursive: std::collections::HashSet<(usize, usize)>,
+    diags: &mut Vec<Diagnostic>,
+) {
+    let Some(file) = modules.modules[0].ast.as_ref() else {
+        return;
+    };
+    let fns: Vec<(usize, Span)> = file
+        .items
+        .iter()
+        .enumerate()
+        .filter_map(|(index, item)| match item {
+            Item::Fn(def) => Some((index, def.span)),
+            _ => None,
+        })
+        .collect();
+    let Some(&(_, span)) = fns.first() else {
+        return;
+    };
+    let mut flattener = Flattener::new(modules, "", span);
+    flattener.recursive_fns = recursive;
+    for (index, _) in fns {
+        flattener.check_fn_alone(0, index);
+    }
+    diags.extend(distinct(std::mem::take(&mut flattener.diags)));
 }
 
 /// How many models the main file defines.
