@@ -154,6 +154,23 @@ fn ceil_and_floor_of_a_falling_state_step_down_at_events() {
 }
 
 #[test]
+fn a_relay_made_with_floor_slides_where_it_steps() {
+    // q' = 1 − 2·floor(q) from 0.5: q = 0.5 + t until t = 0.5, then q = 1 (Filippov).
+    let model = "tests/data/switching/floor_relay.bg";
+    let system = build_model(model);
+    let trace = simulate(&system, &[], &SolverArgs::default());
+    assert_eq!(trace.len(), 17, "every row of the 0.125 s grid over 2 s");
+    let q = column(&trace, &system, "q");
+    for (&t, &q) in trace.t.iter().zip(&q) {
+        let exact = (0.5 + t).min(1.0);
+        assert!((q - exact).abs() < 1e-8, "q({t}) = {q} vs {exact}");
+    }
+    // It slid from the first switch at t = 0.5 to the end.
+    let sliding = trace.stats.sliding_time;
+    assert!((sliding - 1.5).abs() < 1e-6, "slid for {sliding} s");
+}
+
+#[test]
 fn floor_under_noevent_or_of_a_constant_holds_nothing() {
     let helds = |law: &str| {
         let text =
@@ -164,9 +181,9 @@ fn floor_under_noevent_or_of_a_constant_holds_nothing() {
             .unwrap_or_else(|| panic!("{:?}", compiled.diags));
         (system.helds.len(), system.relations.len())
     };
-    assert_eq!(helds("floor(t) + ceil(t)"), (2, 4));
+    assert_eq!(helds("floor(t) + ceil(t)"), (2, 6));
     // One held value per distinct call: the same floor twice is one.
-    assert_eq!(helds("floor(t) * floor(t)"), (1, 2));
+    assert_eq!(helds("floor(t) * floor(t)"), (1, 3));
     assert_eq!(helds("noevent(floor(t))"), (0, 0));
     assert_eq!(helds("floor(k) * t"), (0, 0));
 }

@@ -270,10 +270,10 @@ fn every_example_model_compiled_matches_the_interpreter() {
 }
 
 /// `floor` and `ceil` of values that change, held between the events where their
-/// argument reaches the next integer (`ode::Held`): the generated code refreshes them
-/// as the interpreter does, so the staircase and the discharge of
-/// tests/data/switching give the same CSV and counts from both, under an explicit and
-/// an implicit solver, over the whole run (every step of each staircase).
+/// argument reaches an integer (`ode::Held`): the generated code refreshes them
+/// as the interpreter does, so the staircase, the discharge and the relay (which
+/// slides) of tests/data/switching give the same CSV and counts from both, under an
+/// explicit and an implicit solver, over the whole run.
 #[test]
 fn held_floor_and_ceil_compiled_match_the_interpreter() {
     if !cargo_available() {
@@ -281,7 +281,7 @@ fn held_floor_and_ceil_compiled_match_the_interpreter() {
         return;
     }
     let mut cases = Vec::new();
-    for model in ["floor_staircase", "ceil_discharge"] {
+    for model in ["floor_staircase", "ceil_discharge", "floor_relay"] {
         let file = workspace_root().join(format!("tests/data/switching/{model}.bg"));
         for solver in [SolverKind::Dopri5, SolverKind::Radau5] {
             let mut case = file_case(&file);
@@ -305,7 +305,17 @@ fn held_floor_and_ceil_compiled_match_the_interpreter() {
     for case in &cases {
         let trace = compare_backends(case, &root, &target);
         assert!(trace.status.is_ok(), "{}: {:?}", case.name, trace.status);
-        assert_eq!(trace.events.len(), 4, "{}: {:?}", case.name, trace.events);
+        if case.name.starts_with("floor_relay") {
+            // Chatters into a slide on q = 1 from t = 0.5 to the end.
+            assert!(
+                trace.stats.sliding_time > 1.4,
+                "{}: {:?}",
+                case.name,
+                trace.stats
+            );
+        } else {
+            assert_eq!(trace.events.len(), 4, "{}: {:?}", case.name, trace.events);
+        }
     }
 }
 

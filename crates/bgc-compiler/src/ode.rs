@@ -8,7 +8,7 @@
 //! 3. `derivatives[i]` gives dx_i/dt; `outputs` and `relations` read the same values.
 //!
 //! `Node::Mode(i)` is the current truth (1.0 or 0.0) of `relations[i]`, and
-//! `Node::Held(i)` the value of `helds[i]` (a `floor` or `ceil`) as of the last event:
+//! `Node::Held(i)` the integer of `helds[i]` (a `floor` or `ceil`) as of the last event:
 //! both change only at events, so the right-hand side is smooth between events.
 
 pub use crate::graph::{BinOp, Func, UnOp};
@@ -35,7 +35,7 @@ pub enum Node {
     Var(u32),
     /// Truth of `relations[i]` as last switched (1.0 or 0.0).
     Mode(u32),
-    /// `helds[i]`: an integer, `floor` or `ceil` of its argument at the last event.
+    /// `helds[i]`: the integer nearest its argument at the last event (see `Held`).
     Held(u32),
     Unary(UnOp, NodeId),
     /// Arithmetic, `and`/`or` (on 0/1 values) and comparisons evaluated directly
@@ -178,29 +178,36 @@ pub struct Relation {
     pub origin: String,
 }
 
-/// `floor(a)` or `ceil(a)` of an `a` that changes during a run, as in Modelica: an
-/// integer `k` read through `Node::Held`, and two relations that fire where `a` reaches
-/// the next integer above or below it (for floor, `a >= k + 1` and `a < k`; for ceil,
-/// `a > k` and `a <= k - 1`). `guard` is the one whose guard is `a - k`: at the start,
-/// and after every event, `k` becomes `k + floor(a - k)` (or `ceil`), which is `floor(a)`
-/// (or `ceil(a)`) at that state; the runtime never sees `k` between events change.
+/// `floor(a)` or `ceil(a)` of an `a` that changes during a run, as in Modelica, held
+/// between events: `Node::Held` reads `c`, the integer nearest `a` at the last event,
+/// and three relations fire where `a` reaches an integer: `c` itself (`mid`) and the
+/// integers beside it (`above`, `below`). For floor they are `a >= c`, `a >= c + 1`,
+/// `a < c - 1`, and floor(a) = c − 1 + [mid] + [above] − [below]; for ceil `a > c`,
+/// `a > c + 1`, `a <= c - 1`, and ceil(a) = c + [mid] + [above] − [below]. At the start
+/// and after every event `c` becomes `c + round(a − c)` (the guard of `mid`) and the
+/// three modes are read again. `a` going back and forth across `c` switches only `mid`,
+/// and `c` stays: the runtime can slide on `a = c` as on any relation.
 #[derive(Clone, Copy, Debug)]
 pub struct Held {
     /// `Func::Floor` or `Func::Ceil`.
     pub func: Func,
-    /// The relation whose guard is `a - k`.
-    pub guard: u32,
-    /// The other relation, `k ± 1` away.
-    pub other: u32,
+    /// The relation at `c`, whose guard is `a - c`.
+    pub mid: u32,
+    /// The relation at the integer above `c`.
+    pub above: u32,
+    /// The relation at the integer below `c`.
+    pub below: u32,
 }
 
 impl Held {
-    /// The held value after an event, from `k` and the guard `a - k` there.
-    pub fn refreshed(self, k: f64, guard: f64) -> f64 {
-        match self.func {
-            Func::Ceil => k + guard.ceil(),
-            _ => k + guard.floor(),
-        }
+    /// `c` after an event, from `c` and the guard `a - c` of `mid` there.
+    pub fn refreshed(self, c: f64, mid_guard: f64) -> f64 {
+        c + mid_guard.round()
+    }
+
+    /// The three relations, `mid` first.
+    pub fn relations(self) -> [u32; 3] {
+        [self.mid, self.above, self.below]
     }
 }
 

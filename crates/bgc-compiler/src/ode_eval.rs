@@ -116,7 +116,7 @@ pub fn initial_modes(sys: &System, t: f64, x: &[f64], params: &[f64]) -> Vec<f64
             .helds
             .iter()
             .enumerate()
-            .map(|(i, h)| h.refreshed(modes[n + i], guards[h.guard as usize]));
+            .map(|(i, h)| h.refreshed(modes[n + i], guards[h.mid as usize]));
         let next: Vec<f64> = sys
             .relations
             .iter()

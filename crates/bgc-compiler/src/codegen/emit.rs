@@ -7,7 +7,7 @@ use super::code::{Printer, pair_slots, splits};
 use super::mangle::{Mangler, comment};
 use crate::interp::lower::output_nodes;
 use crate::interp::program::{Instr, Lowered, Reg};
-use crate::ode::{self, CmpOp, Func};
+use crate::ode::{self, CmpOp};
 
 /// The text of `src/lib.rs` for `sys` lowered as `lowered`.
 pub fn library(sys: &ode::System, lowered: &Lowered) -> String {
@@ -127,10 +127,10 @@ fn header(p: &mut Printer, sys: &ode::System) {
     let helds: Vec<String> = sys
         .helds
         .iter()
-        .map(|h| format!("({}, {}, {})", h.func == Func::Ceil, h.guard, h.other))
+        .map(|h| format!("[{}, {}, {}]", h.mid, h.above, h.below))
         .collect();
     p.line(&format!(
-        "/// Per held floor (false) or ceil (true): the relation whose guard is `a - k`, and the other.\nconst HELDS: [(bool, usize, usize); {}] = [{}];",
+        "/// Per held floor or ceil: its relations at c (guard `a - c`), above and below.\nconst HELDS: [[usize; 3]; {}] = [{}];",
         helds.len(),
         helds.join(", ")
     ));
@@ -184,9 +184,9 @@ fn refresh_helds(model: &mut Model, t: f64, x: &[f64]) {
         let mut g = std::mem::take(&mut model.scratch);
         model.roots(t, x, &mut g);
         let mut changed = false;
-        for (i, &(ceil, guard, _)) in HELDS.iter().enumerate() {
+        for (i, &[mid, _, _]) in HELDS.iter().enumerate() {
             let k = model.modes[n + i];
-            let next = if ceil { k + g[guard].ceil() } else { k + g[guard].floor() };
+            let next = k + g[mid].round();
             changed |= next.to_bits() != k.to_bits();
             model.modes[n + i] = next;
         }
@@ -507,11 +507,11 @@ const INIT_AND_EVENTS: &str = "    fn init_modes(&mut self, t: f64, x: &[f64]) {
         }
         if !HELDS.is_empty() {
             refresh_helds(self, t, x);
-            // A held value's two relations read it: their modes follow its new value.
+            // A held value's three relations read it: their modes follow its new value.
             let mut g = std::mem::take(&mut self.scratch);
             self.roots(t, x, &mut g);
-            for &(_, guard, other) in HELDS.iter() {
-                for r in [guard, other] {
+            for relations in HELDS.iter() {
+                for &r in relations {
                     self.modes[r] = if holds(RELATION_OPS[r], g[r]) { 1.0 } else { 0.0 };
                 }
             }

@@ -14,7 +14,7 @@
 //!   "jacobian": null | { "pattern": [[row, col]], "entries": [{ "row", "col", "value": Expr }] },
 //!   "experiment": { "start", "stop", "interval", "solver", "rtol", "atol", "max_step" } (null when unset;
 //!                   numbers at the params' defaults),
-//!   "held": [{ "index": int, "call": "floor"|"ceil", "guard": int, "other": int }] }
+//!   "held": [{ "index": int, "call": "floor"|"ceil", "mid": int, "above": int, "below": int }] }
 //! Expr = { "text": str, "tree": Tree }
 //! Tree = {"const": num} | {"time": true} | {"param": int} | {"state": int} | {"var": int} | {"mode": int} | {"held": int}
 //!      | {"op": "neg"|"not", "args": [Tree]} | {"op": "+"|"-"|"*"|"/"|"^"|"<"|…|"and"|"or", "args": [Tree, Tree]}
@@ -70,7 +70,7 @@ pub fn json(sys: &System) -> Value {
             "rtol": e.rtol, "atol": e.atol, "max_step": e.max_step,
         },
         "held": sys.helds.iter().enumerate().map(|(i, h)| json!({
-            "index": i, "call": h.func.name(), "guard": h.guard, "other": h.other,
+            "index": i, "call": h.func.name(), "mid": h.mid, "above": h.above, "below": h.below,
         })).collect::<Vec<_>>(),
     })
 }

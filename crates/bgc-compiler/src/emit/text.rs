@@ -97,14 +97,15 @@ pub fn text(sys: &System) -> String {
     if !sys.helds.is_empty() {
         out.push_str("\nheld between events:\n");
         for (i, h) in sys.helds.iter().enumerate() {
-            let r = &sys.relations[h.guard as usize];
+            let r = &sys.relations[h.mid as usize];
             let _ = writeln!(
                 out,
-                "  held{i} = {}({})  // steps at ev{} and ev{}",
-                h.func.name(),
+                "  held{i}: {} rounded at the last event, for its {}  // steps at ev{}, ev{} and ev{}",
                 expression(sys, r.lhs),
-                h.guard.min(h.other),
-                h.guard.max(h.other)
+                h.func.name(),
+                h.mid,
+                h.above,
+                h.below
             );
         }
     }

@@ -102,9 +102,10 @@ pub struct Ctx<'g> {
     pub states: Vec<StateDraft>,
     pub state_of: Vec<Option<StateRef>>,
     pub relations: Vec<RelationDraft>,
-    /// The held `floor`s and `ceil`s met so far, by function and argument.
+    /// The held `floor`s and `ceil`s met so far; their value nodes by function and
+    /// argument.
     pub helds: Vec<ode::Held>,
-    held_index: FastMap<(bool, NodeId), u32>,
+    held_index: FastMap<(bool, NodeId), NodeId>,
     /// Keyed by the operator's discriminant (`CmpOp` has no `Hash`) and both sides.
     relation_index: FastMap<(u8, NodeId, NodeId), u32>,
     /// Unknown → the unknown that is its time derivative.
@@ -329,44 +330,55 @@ impl<'g> Ctx<'g> {
         self.dag.if_(positive, one, otherwise)
     }
 
-    /// `floor(a)` or `ceil(a)` as a held integer `k` (`ode::Held`) with two relations
-    /// that fire where `a` reaches the next integer above or below `k`, as in
-    /// Modelica: the staircase steps at events, so the integrator never steps across
-    /// a jump. Identical calls share one.
+    /// `floor(a)` or `ceil(a)` held between events (`ode::Held`): an integer `c`, set
+    /// at events to the integer nearest `a`, and three relations where `a` reaches `c`
+    /// or the integer beside it, as in Modelica: the staircase steps at events, so the
+    /// integrator never steps across a jump. The value is read from the modes
+    /// (floor(a) = c − 1 + [a >= c] + [a >= c + 1] − [a < c − 1]), so a staircase that
+    /// pushes `a` back where it steps switches `a >= c` alone, as a relay does, and
+    /// slides on it (Filippov) as `sign` does. Identical calls share one.
     fn held_with_events(&mut self, f: Func, a: NodeId, origin: &str) -> NodeId {
         let key = (f == Func::Ceil, a);
-        if let Some(&i) = self.held_index.get(&key) {
-            return self.dag.intern(Node::Held(i));
+        if let Some(&value) = self.held_index.get(&key) {
+            return value;
         }
         let i = self.helds.len() as u32;
-        let k = self.dag.intern(Node::Held(i));
+        let c = self.dag.intern(Node::Held(i));
         let one = self.dag.one();
-        let (guard, other) = if f == Func::Ceil {
-            // ceil(a) = k while k - 1 < a <= k.
-            let below = self.dag.sub(k, one);
+        let up = self.dag.add(c, one);
+        let down = self.dag.sub(c, one);
+        let (mid, above, below, base) = if f == Func::Ceil {
+            // ceil(a) = c + [a > c] + [a > c + 1] − [a <= c − 1].
             (
-                self.relation(CmpOp::Gt, a, k, origin),
-                self.relation(CmpOp::Le, a, below, origin),
+                self.relation(CmpOp::Gt, a, c, origin),
+                self.relation(CmpOp::Gt, a, up, origin),
+                self.relation(CmpOp::Le, a, down, origin),
+                c,
             )
         } else {
-            // floor(a) = k while k <= a < k + 1.
-            let above = self.dag.add(k, one);
+            // floor(a) = c − 1 + [a >= c] + [a >= c + 1] − [a < c − 1].
             (
-                self.relation(CmpOp::Lt, a, k, origin),
-                self.relation(CmpOp::Ge, a, above, origin),
+                self.relation(CmpOp::Ge, a, c, origin),
+                self.relation(CmpOp::Ge, a, up, origin),
+                self.relation(CmpOp::Lt, a, down, origin),
+                down,
             )
         };
+        let steps = self.dag.add(mid, above);
+        let raised = self.dag.add(base, steps);
+        let value = self.dag.sub(raised, below);
         let index = |mode: NodeId| match self.dag.node(mode) {
             Node::Mode(r) => r,
             _ => unreachable!("a relation is a mode node"),
         };
         self.helds.push(ode::Held {
             func: f,
-            guard: index(guard),
-            other: index(other),
+            mid: index(mid),
+            above: index(above),
+            below: index(below),
         });
-        self.held_index.insert(key, i);
-        k
+        self.held_index.insert(key, value);
+        value
     }
 
     /// The mode node of relation `lhs op rhs`, sharing identical relations.

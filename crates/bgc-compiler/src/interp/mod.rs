@@ -422,9 +422,9 @@ pub(crate) fn resolve_overrides(
 }
 
 impl Program {
-    /// Each held floor or ceil becomes its function of its argument at (t, x), from
-    /// its guard `a - k` (`ode::Held::refreshed`); again while one changes, as a held
-    /// value may read another.
+    /// Each held floor or ceil's integer becomes the one nearest its argument at
+    /// (t, x), from its guard `a - c` (`ode::Held::refreshed`); again while one
+    /// changes, as a held value may read another.
     fn refresh_helds(&mut self, t: f64, x: &[f64]) {
         let n = self.ops.len();
         for _ in 0..=self.helds.len() {
@@ -434,7 +434,7 @@ impl Program {
             self.eval(t, x, Which::Roots, &mut []);
             let mut changed = false;
             for (i, h) in self.helds.iter().enumerate() {
-                let g = self.regs.slice()[self.plans.roots.plan.result(h.guard as usize)];
+                let g = self.regs.slice()[self.plans.roots.plan.result(h.mid as usize)];
                 let reg = self.code.modes[n + i] as usize;
                 let k = self.regs.slice()[reg];
                 let next = h.refreshed(k, g);
@@ -508,11 +508,11 @@ impl System for Program {
         }
         if !self.helds.is_empty() {
             self.refresh_helds(t, x);
-            // A held value's two relations read it: their modes follow its new value.
+            // A held value's three relations read it: their modes follow its new value.
             self.eval(t, x, Which::Roots, &mut []);
             for i in 0..self.helds.len() {
                 let h = self.helds[i];
-                for r in [h.guard as usize, h.other as usize] {
+                for r in h.relations().map(|r| r as usize) {
                     let g = self.regs.slice()[self.plans.roots.plan.result(r)];
                     let on = self.ops[r].holds(g);
                     self.set_mode(r, on);
