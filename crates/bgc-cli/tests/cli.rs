@@ -357,6 +357,34 @@ fn missing_lib_and_stdlib_folders_are_usage_errors_for_every_command() {
     }
 }
 
+/// `freq`'s input is a hidden parameter of the compiled model; a mistyped `--param`
+/// lists the user's parameters, not it, and it cannot be set.
+#[test]
+fn freq_param_mistakes_do_not_show_the_hidden_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", DRIVEN_RC);
+    let freq = [
+        "freq", "rc.bg", "--input", "src", "--output", "q", "--param",
+    ];
+    for (param, said) in [
+        (
+            "nope=1",
+            "there is no parameter `nope`; parameters that can be set: r, c",
+        ),
+        (
+            "__bgc_freq_input=1",
+            "there is no parameter `__bgc_freq_input`; parameters that can be set: r, c",
+        ),
+    ] {
+        let mut args = freq.to_vec();
+        args.push(param);
+        let out = bgc(tmp.path(), &args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{param}: {err}");
+        assert!(err.contains(&format!("error: {said}\n")), "{param}: {err}");
+    }
+}
+
 #[test]
 fn a_sweep_axis_given_twice_is_a_usage_error() {
     let tmp = tempfile::tempdir().unwrap();

@@ -137,12 +137,45 @@ fn source_var(kind: ElementKind) -> Option<Var> {
     }
 }
 
+/// The `--param` names, checked as `Program::new` checks them but without the hidden
+/// input, which its list of settable parameters would show and which is no parameter
+/// of the user's model.
+fn check_overrides(system: &ode::System, overrides: &[(String, f64)]) -> Result<(), CliError> {
+    let settable: Vec<&str> = system
+        .params
+        .iter()
+        .filter(|p| p.overridable && p.name != HOOK)
+        .map(|p| p.name.as_str())
+        .collect();
+    for (name, _) in overrides {
+        if settable.contains(&name.as_str()) {
+            continue;
+        }
+        let derived = name != HOOK && system.params.iter().any(|p| p.name == *name);
+        let what = if derived {
+            format!("parameter `{name}` is computed inside the model and cannot be set")
+        } else {
+            format!("there is no parameter `{name}`")
+        };
+        let list = if settable.is_empty() {
+            "none".to_string()
+        } else {
+            settable.join(", ")
+        };
+        return Err(CliError::usage(format!(
+            "{what}; parameters that can be set: {list}"
+        )));
+    }
+    Ok(())
+}
+
 fn linearize_system(
     system: &ode::System,
     args: &FreqArgs,
     input: &str,
 ) -> Result<Linear, CliError> {
     // The same check `sim` makes, so a mistyped --param is a usage error here too.
+    check_overrides(system, &args.params)?;
     let program = Program::new(system, &args.params).map_err(|e| CliError::usage(e.to_string()))?;
     // `start = …` may read params, so it is the overridden run's start.
     let t = program.settings().start.unwrap_or(0.0);
