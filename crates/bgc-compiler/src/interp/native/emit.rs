@@ -39,6 +39,11 @@ pub(super) fn inline_io(n: usize) -> bool {
     n <= INLINE_IO
 }
 
+/// The registers the code copies itself: all of `regs`, or none when they are many.
+fn inlined(regs: &[usize]) -> &[usize] {
+    if inline_io(regs.len()) { regs } else { &[] }
+}
+
 /// The most states (or results) the code copies itself: 64 is 128 instructions,
 /// a few cache lines; the 10-cell chain's 20 states and 20 results cost 322
 /// instructions per call through the copy loops, 271 inline.
@@ -104,12 +109,7 @@ pub(super) fn plan_function(
     };
     e.set(io.time, params[3]);
     let x = params[1];
-    let states = if inline_io(io.states.len()) {
-        io.states
-    } else {
-        &[]
-    };
-    for (i, &reg) in states.iter().enumerate() {
+    for (i, &reg) in inlined(io.states).iter().enumerate() {
         let v =
             e.b.ins()
                 .load(types::F64, MemFlagsData::trusted(), x, offset(i));
@@ -130,12 +130,7 @@ pub(super) fn plan_function(
         }
     }
     let out = params[2];
-    let results = if inline_io(io.results.len()) {
-        io.results
-    } else {
-        &[]
-    };
-    for (i, &reg) in results.iter().enumerate() {
+    for (i, &reg) in inlined(io.results).iter().enumerate() {
         let v = e.get(reg as Reg);
         e.b.ins().store(MemFlagsData::trusted(), v, out, offset(i));
     }
