@@ -96,6 +96,33 @@ fn sim_writes_csv_matching_the_closed_form() {
 }
 
 #[test]
+fn both_interpreter_engines_write_the_same_csv_and_say_which_ran() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    let native = bgc(tmp.path(), &["sim", "rc.bg"]);
+    let stepped = bgc(tmp.path(), &["sim", "rc.bg", "--backend", "steps"]);
+    for out in [&native, &stepped] {
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(out));
+    }
+    assert_eq!(stdout(&native), stdout(&stepped));
+    // q(1) = 2 e^{-2} by the closed form, on either engine.
+    let last = rows(&stdout(&stepped)).pop().unwrap();
+    assert!((last[1] - 2.0 * (-2.0f64).exp()).abs() < 1e-6, "{last:?}");
+    assert!(
+        stderr(&stepped).contains(", stepped"),
+        "{}",
+        stderr(&stepped)
+    );
+    if cfg!(any(target_arch = "x86_64", target_arch = "aarch64")) {
+        assert!(
+            stderr(&native).contains(", native code"),
+            "{}",
+            stderr(&native)
+        );
+    }
+}
+
+#[test]
 fn dash_as_output_means_stdout_for_every_command() {
     let tmp = tempfile::tempdir().unwrap();
     write(tmp.path(), "rc.bg", RC);

@@ -38,7 +38,12 @@ pub fn run(args: &SimArgs) -> Result<(), CliError> {
         options.cancel = Some(cancel_flag());
         let mut trace = simulate(&mut program, &options);
         run::blame_model(&mut trace, program.last_error());
-        (run::table(&trace, &system), summary(&trace.stats, &options))
+        let engine = match program.engine() {
+            Engine::Native => "native code",
+            Engine::Steps => "stepped",
+        };
+        let line = format!("{}, {engine}", summary(&trace.stats, &options));
+        (run::table(&trace, &system), line)
     };
     write_results(args, &table)?;
     if let Some(path) = plot_to {
