@@ -876,3 +876,28 @@ fn each_sweep_point_runs_to_its_own_stop() {
         );
     }
 }
+
+#[test]
+fn doc_model_documents_one_item_and_refuses_an_unknown_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let lib = "/// First.\ncapsule A { port p; C c (k = 1); p -> c; }\n\
+               /// Second.\ncapsule B { port p; R r (r = 2); p -> r; }\nfn f(x) = 2 * x;\n";
+    write(tmp.path(), "lib.bg", lib);
+    let all = bgc(tmp.path(), &["doc", "lib.bg"]);
+    assert_eq!(all.status.code(), Some(0), "{}", stderr(&all));
+    assert!(stdout(&all).contains("capsule A") && stdout(&all).contains("fn f(x)"));
+    let one = bgc(tmp.path(), &["doc", "lib.bg", "--model", "B"]);
+    assert_eq!(one.status.code(), Some(0), "{}", stderr(&one));
+    assert_eq!(
+        stdout(&one).trim_end(),
+        "capsule B\n    Second.\n  ports: p (in)"
+    );
+    let unknown = bgc(tmp.path(), &["doc", "lib.bg", "--model", "Nope"]);
+    assert_eq!(unknown.status.code(), Some(2), "{}", stderr(&unknown));
+    assert!(
+        stderr(&unknown).contains("has no item `Nope`; its items: A, B, f"),
+        "{}",
+        stderr(&unknown)
+    );
+    assert!(stdout(&unknown).is_empty());
+}

@@ -11,9 +11,25 @@ use crate::pipeline::Session;
 
 pub fn run(args: &ModelArgs) -> Result<(), CliError> {
     let mut session = Session::open(args)?;
-    let (items, diags) = frontend::library_items(&mut session.world, session.main);
+    let (mut items, diags) = frontend::library_items(&mut session.world, session.main);
     session.diags.extend(diags);
     session.report()?;
+    // `--model NAME` documents that one item (a model, capsule or fn) of the file.
+    if let Some(name) = &args.model {
+        if !items.iter().any(|i| &i.name == name) {
+            let names: Vec<&str> = items.iter().map(|i| i.name.as_str()).collect();
+            return Err(CliError::usage(format!(
+                "`{}` has no item `{name}`; its items: {}",
+                args.file.display(),
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            )));
+        }
+        items.retain(|i| &i.name == name);
+    }
     let text: String = items.iter().map(format_item).collect::<Vec<_>>().join("\n");
     write_text(None, &text)
 }
