@@ -105,6 +105,8 @@ pub(super) fn plan_function(
         call_conv,
         known: vec![None; n_regs],
         clock: 0,
+        barrier: 0,
+        undo: None,
         n_regs,
     };
     e.set(io.time, params[3]);
@@ -156,6 +158,11 @@ struct Emitter<'f> {
     known: Vec<Option<(Value, usize)>>,
     /// Operations emitted so far.
     clock: usize,
+    /// Values last used before this clock are not known (a Newton call came after).
+    barrier: usize,
+    /// While an arm is emitted: each change to `known`, with the entry it replaced, so
+    /// that leaving the arm restores what was known before it.
+    undo: Option<Vec<(usize, Option<(Value, usize)>)>>,
     n_regs: usize,
 }
 
@@ -179,11 +186,26 @@ impl Emitter<'_> {
     fn get(&mut self, r: Reg) -> Value {
         let i = self.check(r);
         let v = match self.known[i] {
-            Some((v, used)) if self.clock - used <= WINDOW => v,
+            Some((v, used)) if used >= self.barrier && self.clock - used <= WINDOW => v,
             _ => (self.b.ins()).load(types::F64, MemFlagsData::trusted(), self.regs, offset(i)),
         };
-        self.known[i] = Some((v, self.clock));
+        self.remember(i, Some((v, self.clock)));
         v
+    }
+
+    fn remember(&mut self, i: usize, entry: Option<(Value, usize)>) {
+        if let Some(undo) = &mut self.undo {
+            undo.push((i, self.known[i]));
+        }
+        self.known[i] = entry;
+    }
+
+    /// Undo the changes to `known` since the arm began.
+    fn roll_back(&mut self) {
+        let undo = self.undo.as_mut().expect("rolling back inside an arm");
+        for (i, entry) in undo.drain(..).rev() {
+            self.known[i] = entry;
+        }
     }
 
     fn set(&mut self, r: Reg, v: Value) {
@@ -191,7 +213,7 @@ impl Emitter<'_> {
         self.b
             .ins()
             .store(MemFlagsData::trusted(), v, self.regs, offset(i));
-        self.known[i] = Some((v, self.clock));
+        self.remember(i, Some((v, self.clock)));
         self.clock += 1;
     }
 
@@ -396,7 +418,7 @@ impl Emitter<'_> {
             (self.b.ins()).iconst(self.ptr, calls::newton as calls::Newton as usize as i64);
         let block = self.b.ins().iconst(types::I32, i64::from(block));
         (self.b.ins()).call_indirect(sig, callee, &[self.context, block]);
-        self.known.fill(None);
+        self.barrier = self.clock;
     }
 
     /// The lazy select `plan.arms[i]`: a branch, each side running its arm's code and
@@ -412,7 +434,8 @@ impl Emitter<'_> {
         );
         let value = self.b.append_block_param(join, types::F64);
         self.b.ins().brif(flag, then_block, &[], else_block, &[]);
-        let before = self.known.clone();
+        assert!(self.undo.is_none(), "an arm holds no arm");
+        self.undo = Some(Vec::new());
         let mut written = Vec::new();
         for (block, code, pick) in [
             (then_block, &arm.then_instrs, arm.a),
@@ -420,18 +443,19 @@ impl Emitter<'_> {
         ] {
             self.b.switch_to_block(block);
             self.b.seal_block(block);
-            self.known.clone_from(&before);
             for &ins in code {
                 written.push(split(ins).1);
                 self.instr(ins);
             }
             let v = self.get(pick);
             self.b.ins().jump(join, &[v.into()]);
+            self.roll_back();
         }
+        self.undo = None;
         self.b.switch_to_block(join);
         self.b.seal_block(join);
-        // What only one side computed does not dominate the join.
-        self.known = before;
+        // What only one side computed does not dominate the join, and what was known
+        // of a register an arm writes is stale.
         for r in written {
             self.known[r as usize] = None;
         }
