@@ -155,16 +155,19 @@ struct Emitter<'f> {
     call_conv: cranelift_codegen::isa::CallConv,
     /// The SSA value each register holds, where one is known and dominates the code
     /// being emitted, and when it was last used (see [`WINDOW`]).
-    known: Vec<Option<(Value, usize)>>,
+    known: Vec<Option<Known>>,
     /// Operations emitted so far.
     clock: usize,
     /// Values last used before this clock are not known (a Newton call came after).
     barrier: usize,
     /// While an arm is emitted: each change to `known`, with the entry it replaced, so
     /// that leaving the arm restores what was known before it.
-    undo: Option<Vec<(usize, Option<(Value, usize)>)>>,
+    undo: Option<Vec<(usize, Option<Known>)>>,
     n_regs: usize,
 }
+
+/// A register's value as an SSA value, and the clock when it was last used.
+type Known = (Value, usize);
 
 /// A value last used more than this many operations ago is loaded again rather than
 /// kept in a machine register: plans group independent operations by kind (for the
@@ -193,7 +196,7 @@ impl Emitter<'_> {
         v
     }
 
-    fn remember(&mut self, i: usize, entry: Option<(Value, usize)>) {
+    fn remember(&mut self, i: usize, entry: Option<Known>) {
         if let Some(undo) = &mut self.undo {
             undo.push((i, self.known[i]));
         }
