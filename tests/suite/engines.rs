@@ -150,3 +150,47 @@ fn chains_agree_on_both_engines() {
         assert_same(&format!("chain of {n}"), &system);
     }
 }
+
+/// A program copied with other overrides (a sweep's grid points) runs as one built
+/// with them from the start, to the bit, and keeps its native code; settings that
+/// follow a param (`stop`) follow it in the copy too.
+#[test]
+fn a_program_with_other_overrides_is_a_program_built_with_them() {
+    let text = "model M {
+        param k = 4; param stop_at = 1;
+        I m (m = 1); C s (k = k); R d (r = 0.1); Se f (e = 1);
+        1 v; f -> v; v -> m; v -> s; v -> d;
+        output x = s.q;
+        experiment { stop = stop_at; interval = 0.125; }
+    }";
+    let compiled = compile_text(text);
+    let system = compiled
+        .system
+        .unwrap_or_else(|| panic!("{:?}", compiled.diags));
+    let base = Program::new(&system, &[]).expect("no overrides");
+    let point = [("k".to_string(), 9.0), ("stop_at".to_string(), 2.0)];
+    let copied = base
+        .with_overrides(&system, &point)
+        .expect("valid overrides");
+    let fresh = Program::new(&system, &point).expect("valid overrides");
+    assert_eq!(copied.engine(), base.engine());
+    assert_eq!(copied.settings(), fresh.settings());
+    let run = |mut p: Program| {
+        let options = run::options(p.settings(), &SolverArgs::default()).expect("valid");
+        bgc_runtime::simulate(&mut p, &options, &mut |_| {})
+    };
+    let (a, b) = (run(copied), run(fresh));
+    assert_eq!(a.t, b.t);
+    assert_eq!(a.y, b.y);
+    // k = 9 and stop = 2: 17 rows. m x'' + r x' + k x = e from rest, by hand:
+    // x(t) = (e/k)(1 - exp(-ζωt)(cos ω_d t + ζω/ω_d sin ω_d t)), ω = 3, ζ = r/(2√(km))
+    // = 1/60, ω_d = ω√(1 - ζ²); x(2) = 0.0150710460.
+    assert_eq!(a.t.len(), 17);
+    assert!((a.y[16] - 0.015_071_046).abs() < 1e-6, "{}", a.y[16]);
+    // An unknown name is refused by the copy as by a fresh build.
+    let wrong = [("nope".to_string(), 1.0)];
+    assert_eq!(
+        base.with_overrides(&system, &wrong).err(),
+        Program::new(&system, &wrong).err()
+    );
+}

@@ -156,19 +156,31 @@ pub fn run_grid(
         grid.len(),
         "one set of options per grid point"
     );
+    // One build for the whole grid: each point copies it with its own overrides and
+    // shares its native code (building a program is mostly compiling it).
+    let base = Program::new(system, &[]);
+    let point = |(point, options): (&Vec<(String, f64)>, &Options)| {
+        run_point(system, base.as_ref().ok(), options, point)
+    };
     match parallel {
-        Parallel::Yes => (grid.par_iter().zip(options))
-            .map(|(point, options)| run_point(system, options, point))
-            .collect(),
-        Parallel::No => (grid.iter().zip(options))
-            .map(|(point, options)| run_point(system, options, point))
-            .collect(),
+        Parallel::Yes => (grid.par_iter().zip(options)).map(point).collect(),
+        Parallel::No => (grid.iter().zip(options)).map(point).collect(),
     }
 }
 
-/// Simulate one grid point (parameter overrides) and measure its outputs.
-pub fn run_point(system: &ode::System, options: &Options, point: &[(String, f64)]) -> Measures {
-    let mut program = match Program::new(system, point) {
+/// Simulate one grid point (parameter overrides) and measure its outputs; `base`, a
+/// program of `system` to copy, when there is one.
+pub fn run_point(
+    system: &ode::System,
+    base: Option<&Program>,
+    options: &Options,
+    point: &[(String, f64)],
+) -> Measures {
+    let program = match base {
+        Some(base) => base.with_overrides(system, point),
+        None => Program::new(system, point),
+    };
+    let mut program = match program {
         Ok(program) => program,
         Err(e) => {
             return Measures {

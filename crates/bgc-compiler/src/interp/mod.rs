@@ -21,6 +21,7 @@ mod regs;
 mod step;
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use bgc_runtime::{Crossing, System};
 
@@ -88,8 +89,11 @@ pub struct Program {
     last_error: Option<String>,
     /// The experiment's settings for this run's param values.
     settings: ode::Settings,
-    /// The plans as machine code, when the engine is native.
-    native: Option<native::NativeCode>,
+    /// The plans as machine code, when the engine is native (shared by the programs
+    /// [`Program::with_overrides`] makes).
+    native: Option<Arc<native::NativeCode>>,
+    /// Registers in use: the lowered ones and the plans' own.
+    n_regs: usize,
 }
 
 impl Program {
@@ -107,12 +111,6 @@ impl Program {
     ) -> Result<Program, ParamError> {
         let overridden = resolve_overrides(sys, overrides)?;
         let code = lower::lower(sys);
-        let mut regs = vec![0.0; code.regs.len()];
-        for (slot, kind) in regs.iter_mut().zip(&code.regs) {
-            if let RegKind::Const(v) = *kind {
-                *slot = v;
-            }
-        }
         let mut solver = Solver {
             blocks: code.blocks.clone(),
             work: (code.newton_sizes.iter())
@@ -120,19 +118,10 @@ impl Program {
                 .collect(),
             failure: None,
         };
-        for (param, value) in code.params.iter().zip(&overridden) {
-            match value {
-                Some(v) => regs[param.reg as usize] = *v,
-                None => exec::run(&Plan::scalar(&param.code), &mut regs[..], &mut solver),
-            }
-        }
-        exec::run(&Plan::scalar(&code.setup), &mut regs[..], &mut solver);
+        let mut regs = param_values(&code, &overridden, &mut solver);
         let values: Vec<f64> = code.params.iter().map(|p| regs[p.reg as usize]).collect();
         let settings = crate::settings::settings_at(sys, &values);
-        solver.failure = None;
-        let event_times = (code.event_times.iter().enumerate())
-            .filter_map(|(i, r)| r.map(|r| (regs[r as usize], i)))
-            .collect();
+        let event_times = event_times(&code, &regs);
         let state_names: Vec<String> = sys.states.iter().map(|s| s.name.clone()).collect();
         let output_names = if sys.outputs.is_empty() {
             state_names.clone()
@@ -179,20 +168,15 @@ impl Program {
             jacobian,
         };
         regs.resize(next, 0.0);
-        // Values fixed for the run, repeated where ranges read them side by side.
-        for run in [&plans.rhs, &plans.roots, &plans.outputs, &plans.jacobian] {
-            for &(block, n, reg) in &run.plan.fills {
-                let v = regs[reg as usize];
-                regs[block..block + n].fill(v);
-            }
-        }
+        fill(&plans, &mut regs);
         let native = match engine {
-            Engine::Native => compile_native(&plans, code.time, regs.len()),
+            Engine::Native => compile_native(&plans, code.time, regs.len()).map(Arc::new),
             Engine::Steps => None,
         };
         Ok(Program {
             plans,
             native,
+            n_regs: regs.len(),
             regs: Buffer::new(regs),
             solver,
             ops: sys.relations.iter().map(|r| r.op).collect(),
@@ -209,6 +193,50 @@ impl Program {
             last_error: None,
             settings,
             code,
+        })
+    }
+
+    /// This program with other `overrides` (by param name) for `sys`, the system it
+    /// was built from: the lowered code, the plans and the native code are shared or
+    /// copied, only the params and what follows from them are evaluated again. A
+    /// sweep's grid points cost one build (the native compile is most of it:
+    /// BENCHMARKS.md) instead of one each.
+    pub fn with_overrides(
+        &self,
+        sys: &ode::System,
+        overrides: &[(String, f64)],
+    ) -> Result<Program, ParamError> {
+        let overridden = resolve_overrides(sys, overrides)?;
+        let mut solver = Solver {
+            blocks: self.solver.blocks.clone(),
+            work: (self.code.newton_sizes.iter())
+                .map(|&n| NewtonWork::new(n))
+                .collect(),
+            failure: None,
+        };
+        let mut regs = param_values(&self.code, &overridden, &mut solver);
+        let values: Vec<f64> = (self.code.params.iter())
+            .map(|p| regs[p.reg as usize])
+            .collect();
+        regs.resize(self.n_regs, 0.0);
+        fill(&self.plans, &mut regs);
+        Ok(Program {
+            code: self.code.clone(),
+            plans: self.plans.clone(),
+            event_times: event_times(&self.code, &regs),
+            regs: Buffer::new(regs),
+            solver,
+            ops: self.ops.clone(),
+            helds: self.helds.clone(),
+            pattern: self.pattern.clone(),
+            state_names: self.state_names.clone(),
+            output_names: self.output_names.clone(),
+            origins: self.origins.clone(),
+            block_vars: self.block_vars.clone(),
+            last_error: None,
+            settings: crate::settings::settings_at(sys, &values),
+            native: self.native.clone(),
+            n_regs: self.n_regs,
         })
     }
 
@@ -324,6 +352,43 @@ fn call<R: Regs + ?Sized>(
     run.store.run(r, out);
 }
 
+/// The registers of `code` with its constants, the params (`overridden` where given,
+/// else computed in order) and the setup program's hoisted values.
+fn param_values(code: &Lowered, overridden: &[Option<f64>], solver: &mut Solver) -> Vec<f64> {
+    let mut regs = vec![0.0; code.regs.len()];
+    for (slot, kind) in regs.iter_mut().zip(&code.regs) {
+        if let RegKind::Const(v) = *kind {
+            *slot = v;
+        }
+    }
+    for (param, value) in code.params.iter().zip(overridden) {
+        match value {
+            Some(v) => regs[param.reg as usize] = *v,
+            None => exec::run(&Plan::scalar(&param.code), &mut regs[..], solver),
+        }
+    }
+    exec::run(&Plan::scalar(&code.setup), &mut regs[..], solver);
+    solver.failure = None;
+    regs
+}
+
+/// The times of the relations of `t` alone, from the registers holding them.
+fn event_times(code: &Lowered, regs: &[f64]) -> Vec<(f64, usize)> {
+    (code.event_times.iter().enumerate())
+        .filter_map(|(i, r)| r.map(|r| (regs[r as usize], i)))
+        .collect()
+}
+
+/// Values fixed for the run, repeated where ranges read them side by side.
+fn fill(plans: &Plans, regs: &mut [f64]) {
+    for run in [&plans.rhs, &plans.roots, &plans.outputs, &plans.jacobian] {
+        for &(block, n, reg) in &run.plan.fills {
+            let v = regs[reg as usize];
+            regs[block..block + n].fill(v);
+        }
+    }
+}
+
 /// The four plans as machine code, unless they are too large or the host has no
 /// native back end.
 fn compile_native(plans: &Plans, time: Reg, n_regs: usize) -> Option<native::NativeCode> {
@@ -349,6 +414,7 @@ fn compile_native(plans: &Plans, time: Reg, n_regs: usize) -> Option<native::Nat
 }
 
 /// A plan with how its states come in and its results go out.
+#[derive(Clone)]
 struct Run {
     plan: Plan,
     load: Load,
@@ -366,6 +432,7 @@ impl Run {
 }
 
 /// The runtime programs, scheduled for the interpreter.
+#[derive(Clone)]
 struct Plans {
     rhs: Run,
     roots: Run,

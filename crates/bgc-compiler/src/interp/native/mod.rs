@@ -45,7 +45,9 @@ struct Entry {
 
 /// The four plans' machine code, and the module that owns its memory.
 pub(super) struct NativeCode {
-    module: Option<JITModule>,
+    /// Behind a mutex only so that programs on several threads can share the code
+    /// (a sweep's grid points): the module is touched again only to be freed.
+    module: std::sync::Mutex<Option<JITModule>>,
     entries: Vec<Entry>,
     n_regs: usize,
 }
@@ -60,7 +62,11 @@ impl std::fmt::Debug for NativeCode {
 
 impl Drop for NativeCode {
     fn drop(&mut self) {
-        if let Some(module) = self.module.take() {
+        let module = self
+            .module
+            .get_mut()
+            .map_or_else(|e| e.into_inner().take(), Option::take);
+        if let Some(module) = module {
             // SAFETY: the entry points die with `self`, and no call can be running
             // while `self` is being dropped (a call borrows it).
             unsafe { module.free_memory() };
@@ -127,7 +133,7 @@ pub(super) fn compile(plans: &[(&Plan, Io)], n_regs: usize) -> Option<NativeCode
         })
         .collect();
     Some(NativeCode {
-        module: Some(module),
+        module: std::sync::Mutex::new(Some(module)),
         entries,
         n_regs,
     })
