@@ -2,7 +2,8 @@
 //! interpreter runs it, each value also stored in its register.
 //!
 //! The function is `fn(regs, x, out, t, context)`: it writes `t` and the states into
-//! their registers, runs the ops, and copies the results to `out`. Values stay in
+//! their registers, runs the ops, and copies the results to `out` (states and results
+//! beyond [`INLINE_IO`] are left to the caller's copy loops). Values stay in
 //! machine registers between ops (a register read after its write in the same
 //! function is the SSA value, not a load); every write is still stored, because Newton
 //! blocks, later programs and the event code read the buffer. Each operation is the
