@@ -270,7 +270,7 @@ fn lower_pending(flattener: &mut Flattener<'_>) {
 
 /// Whether `diag` is a model-selection error (R006) that the command line must fix:
 /// `--model` names no model of the file, or is missing where the file holds several.
-/// [`pick_model`] gives exactly these a note listing the file's models (or saying it
+/// `pick_model` gives exactly these a note listing the file's models (or saying it
 /// has none); the R006 without one, a file with no model run without `--model`, is
 /// the file's problem, a model error.
 pub fn is_model_flag_mistake(diag: &Diagnostic) -> bool {

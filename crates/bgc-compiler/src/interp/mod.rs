@@ -6,8 +6,8 @@
 //! copies `t` and `x` into their registers, runs its list and copies results out: no
 //! hashing, string lookups or allocation.
 //!
-//! The plans run as machine code compiled in process ([`native`], the default
-//! [`Engine`]) or, where that is not available, step by step ([`exec`]): the same
+//! The plans run as machine code compiled in process (`native`, the default
+//! [`Engine`]) or, where that is not available, step by step (`exec`): the same
 //! operations in the same order on the same buffer, so the two give the same bits.
 
 mod exec;
