@@ -11,7 +11,8 @@
 //!   error estimate, collocation dense output), `Rk4` (fixed step = `max_step`, else
 //!   `interval`, else span/1000; cubic Hermite dense output), and `Auto`: Dopri5 until
 //!   Hairer's stiffness test fires (h·|λ| ≥ 3.25 on 15 steps) or more than half of at
-//!   least 100 attempts are rejected, then Radau5 for the rest of the run.
+//!   least 100 attempts are rejected, then Radau5 for the rest of the run. A `Dopri5`
+//!   run runs the same test and reports when it fired ([`Stats::stiff_at`]).
 //! - Events: every guard is sampled at 8 points per accepted step on the dense output,
 //!   lazily: the step's end and midpoint first, the other six only when a guard's
 //!   signs there, or the parabola through its start, midpoint and end values, say it

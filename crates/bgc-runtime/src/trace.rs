@@ -12,7 +12,23 @@ pub struct Stats {
     pub events: u64,
     /// Time spent in Filippov sliding motion, summed over sliding episodes.
     pub sliding_time: f64,
+    /// When Dopri5's stiffness test (Hairer's: h·|λ| ≥ 3.25 on 15 accepted steps) first
+    /// fired: the end of that step. Only a `Dopri5` run sets it; `Auto` switches to
+    /// Radau5 there instead, and the other methods have no test.
+    pub stiff_at: Option<f64>,
+    /// The accepted steps from that step on (it included): the stiff stretch's cost.
+    pub stiff_steps: u64,
     pub wall_time: std::time::Duration,
+}
+
+impl Stats {
+    /// When the problem turned stiff for Dopri5, if the stiff stretch took at least
+    /// half of the run's accepted steps: then a stiff method would have saved most of
+    /// the work. A stretch at the end of a run that settles to rest (the test fires once
+    /// the fast modes have decayed and the accuracy allows long steps) is not reported.
+    pub fn costly_stiffness(&self) -> Option<f64> {
+        self.stiff_at.filter(|_| 2 * self.stiff_steps >= self.steps)
+    }
 }
 
 /// One located event.

@@ -3,7 +3,8 @@
 //!
 //! `SolverKind::Auto` starts with Dopri5 and switches to Radau5 for the rest of the run
 //! when Hairer's stiffness test fires (h·|λ| ≥ 3.25 on 15 accepted steps) or when more
-//! than half of at least 100 attempts were rejected.
+//! than half of at least 100 attempts were rejected. A plain `Dopri5` run keeps going
+//! and reports when the test fired in `Stats::stiff_at`.
 
 use std::sync::atomic::Ordering;
 use std::time::Instant;
@@ -133,6 +134,13 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         stats.jacobian_evals = self.model.jacobian_evals;
         stats.lu_decompositions = self.retired_lu + self.stepper.lu_decompositions();
         stats.events = self.events;
+        // Auto acts on the test (it switches) rather than reporting it.
+        if self.opts.solver == SolverKind::Dopri5
+            && let Some((t, steps)) = self.stepper.stiff_since()
+        {
+            stats.stiff_at = Some(t);
+            stats.stiff_steps = steps;
+        }
         // An episode still open when the run ends counts up to where it ended.
         let open_episode = if self.model.sliding.is_some() {
             self.t - self.slide_started
@@ -432,7 +440,7 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
         }
         if self.auto_pending {
             let attempts = self.steps + self.rejected;
-            if self.stepper.stiffness_detected()
+            if self.stepper.stiff_since().is_some()
                 || (attempts >= 100 && 2 * self.rejected > attempts)
             {
                 self.auto_pending = false;

@@ -1,5 +1,6 @@
 //! Dormand–Prince 5(4) after Hairer's DOPRI5: FSAL, PI step-size control, the
-//! 5th-order continuous extension (`contd5`) and the stiffness test used by `Auto`.
+//! 5th-order continuous extension (`contd5`) and Hairer's stiffness test, run on every
+//! accepted step: `Auto` switches to Radau5 when it fires, plain `Dopri5` reports when.
 
 use super::dense::{Dense, StepDense};
 use super::{Attempt, RejectCause, Stepper, Tolerance, first_non_finite};
@@ -68,7 +69,8 @@ const FAC_MAX: f64 = 10.0;
 pub(crate) struct Dopri5 {
     k: [Vec<f64>; 7],
     stage: Vec<f64>,
-    /// The 6th stage's state, kept only for the stiffness test.
+    /// The 6th stage's state: a buffer of its own (the other stages share `stage`), so
+    /// the stiffness test reads it without a copy.
     stage6: Vec<f64>,
     x_new: Vec<f64>,
     err: Vec<f64>,
@@ -77,22 +79,20 @@ pub(crate) struct Dopri5 {
     /// `fac_old^BETA`, computed once per accepted step rather than once per attempt.
     fac_old_pow: f64,
     last_rejected: bool,
-    detect_stiffness: bool,
     stiff_count: u32,
     nonstiff_count: u32,
-    stiff: bool,
+    /// The end of the step on which the test first fired; it is not run after that.
+    stiff_since: Option<f64>,
+    /// Accepted steps from that one on (it included).
+    stiff_steps: u64,
 }
 
 impl Dopri5 {
-    pub fn new(n: usize, detect_stiffness: bool) -> Dopri5 {
+    pub fn new(n: usize) -> Dopri5 {
         Dopri5 {
             k: std::array::from_fn(|_| vec![0.0; n]),
             stage: vec![0.0; n],
-            stage6: if detect_stiffness {
-                vec![0.0; n]
-            } else {
-                Vec::new()
-            },
+            stage6: vec![0.0; n],
             x_new: vec![0.0; n],
             err: vec![0.0; n],
             dense: StepDense {
@@ -105,17 +105,17 @@ impl Dopri5 {
             fac_old: 1e-4,
             fac_old_pow: FAC_OLD_START.powf(BETA),
             last_rejected: false,
-            detect_stiffness,
             stiff_count: 0,
             nonstiff_count: 0,
-            stiff: false,
+            stiff_since: None,
+            stiff_steps: 0,
         }
     }
 
     /// Hairer's test: h·|λ| ≈ h‖k7 − k6‖ / ‖x_new − stage6‖ ≥ 3.25 on 15 accepted steps
     /// (with fewer than 6 non-stiff steps in between) means the step is limited by
-    /// stability, not accuracy.
-    fn stiffness_test(&mut self, h: f64) {
+    /// stability, not accuracy. `t_end` is the end of the accepted step.
+    fn stiffness_test(&mut self, h: f64, t_end: f64) {
         let stage6 = &self.stage6;
         let num: f64 = self.k[6]
             .iter()
@@ -132,7 +132,7 @@ impl Dopri5 {
             self.nonstiff_count = 0;
             self.stiff_count += 1;
             if self.stiff_count >= 15 {
-                self.stiff = true;
+                self.stiff_since = Some(t_end);
             }
         } else {
             self.nonstiff_count += 1;
@@ -166,7 +166,12 @@ impl Stepper for Dopri5 {
         self.k[0].copy_from_slice(f0);
         for s in 1..7 {
             // One monomorphic kernel per stage, so the sum over earlier stages unrolls.
-            let (stage, k) = (&mut self.stage, &self.k);
+            let stage = if s == 5 {
+                &mut self.stage6
+            } else {
+                &mut self.stage
+            };
+            let k = &self.k;
             match s {
                 1 => combine::<1>(stage, x, h, k, &A[1]),
                 2 => combine::<2>(stage, x, h, k, &A[2]),
@@ -175,10 +180,7 @@ impl Stepper for Dopri5 {
                 5 => combine::<5>(stage, x, h, k, &A[5]),
                 _ => combine::<6>(stage, x, h, k, &A[6]),
             }
-            if s == 5 && self.detect_stiffness {
-                self.stage6.copy_from_slice(&self.stage);
-            }
-            field.rhs(t + C[s] * h, &self.stage, &mut self.k[s]);
+            field.rhs(t + C[s] * h, stage, &mut self.k[s]);
             if let Some((state, value)) = first_non_finite(&self.k[s]) {
                 self.last_rejected = true;
                 return Attempt::NonFinite {
@@ -203,8 +205,11 @@ impl Stepper for Dopri5 {
             self.fac_old = err.max(FAC_OLD_START);
             self.fac_old_pow = self.fac_old.powf(BETA);
             self.last_rejected = false;
-            if self.detect_stiffness {
-                self.stiffness_test(h);
+            if self.stiff_since.is_none() {
+                self.stiffness_test(h, t + h);
+            }
+            if self.stiff_since.is_some() {
+                self.stiff_steps += 1;
             }
             self.store_dense(t, x, h);
             Attempt::Accepted { h_next }
@@ -234,8 +239,8 @@ impl Stepper for Dopri5 {
         &self.dense
     }
 
-    fn stiffness_detected(&self) -> bool {
-        self.stiff
+    fn stiff_since(&self) -> Option<(f64, u64)> {
+        Some((self.stiff_since?, self.stiff_steps))
     }
 }
 

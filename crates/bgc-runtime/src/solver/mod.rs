@@ -73,16 +73,17 @@ pub(crate) trait Stepper {
     fn fixed_step(&self) -> Option<f64> {
         None
     }
-    /// True once the method has detected that the problem is stiff (Dopri5's test).
-    fn stiffness_detected(&self) -> bool {
-        false
+    /// The end of the step on which the method first found the problem stiff (Dopri5's
+    /// test), and the accepted steps from that one on; `None` for methods without a test.
+    fn stiff_since(&self) -> Option<(f64, u64)> {
+        None
     }
     fn lu_decompositions(&self) -> u64 {
         0
     }
 }
 
-/// The method for a (non-`Auto`) kind. `Auto` starts as Dopri5 with stiffness detection.
+/// The method for a kind; `Auto` starts as Dopri5 (whose stiffness test always runs).
 pub(crate) fn new_stepper(kind: SolverKind, n: usize, fixed_step: f64) -> Box<dyn Stepper> {
     // A model without states (only sources and resistors) has nothing to integrate,
     // and an implicit method would factor a 0×0 matrix, which nalgebra's LU solve does
@@ -94,8 +95,7 @@ pub(crate) fn new_stepper(kind: SolverKind, n: usize, fixed_step: f64) -> Box<dy
         other => other,
     };
     match kind {
-        SolverKind::Dopri5 => Box::new(dopri5::Dopri5::new(n, false)),
-        SolverKind::Auto => Box::new(dopri5::Dopri5::new(n, true)),
+        SolverKind::Dopri5 | SolverKind::Auto => Box::new(dopri5::Dopri5::new(n)),
         SolverKind::Rosenbrock23 => Box::new(rosenbrock::Rosenbrock23::new(n)),
         SolverKind::Radau5 => Box::new(radau5::Radau5::new(n)),
         SolverKind::Rk4 => Box::new(rk4::Rk4::new(n, fixed_step)),
