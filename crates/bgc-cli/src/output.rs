@@ -5,7 +5,8 @@
 //! ends with a comment line `# incomplete: <reason> at t = <t>`.
 //!
 //! JSON: `{"columns": ["t", …], "rows": [[t, y…], …], "complete": bool,
-//! "error": null | {"message": "…", "t": …}}`; non-finite numbers become `null`.
+//! "error": null | {"message": "…", "t": …}, "stiff_at": null | t}`; non-finite numbers
+//! become `null`. `stiff_at` is when dopri5 found the problem stiff (`Stats::stiff_at`).
 
 use std::io::{self, Write};
 use std::path::Path;
@@ -19,6 +20,8 @@ pub struct Table {
     pub rows: Vec<Vec<f64>>,
     /// Why the run stopped early (with names), and when.
     pub incomplete: Option<Incomplete>,
+    /// When dopri5's stiffness test fired, if it did (a warning: the run went on).
+    pub stiff_at: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -65,6 +68,7 @@ pub fn to_json(table: &Table) -> serde_json::Value {
         "rows": table.rows,
         "complete": table.incomplete.is_none(),
         "error": error,
+        "stiff_at": table.stiff_at,
     })
 }
 
@@ -208,6 +212,7 @@ mod tests {
             columns: vec!["t".into(), "x".into()],
             rows: vec![vec![0.0, 1.0], vec![0.1, 0.5e-12], vec![0.2, -3.25]],
             incomplete,
+            stiff_at: None,
         }
     }
 
@@ -249,12 +254,18 @@ mod tests {
         assert_eq!(done["rows"][2][1], -3.25);
         assert_eq!(done["complete"], true);
         assert!(done["error"].is_null());
+        assert!(done["stiff_at"].is_null());
         let stopped = to_json(&table(Some(Incomplete {
             reason: "interrupted".into(),
             t: 0.2,
         })));
         assert_eq!(stopped["complete"], false);
         assert_eq!(stopped["error"]["t"], 0.2);
+        let stiff = to_json(&Table {
+            stiff_at: Some(0.0125),
+            ..table(None)
+        });
+        assert_eq!(stiff["stiff_at"], 0.0125);
     }
 
     #[test]

@@ -165,6 +165,27 @@ pub fn blame_model(trace: &mut Trace, last_error: Option<&str>) {
     }
 }
 
+/// What the stiffness warning says after the time; the generated binary's template
+/// (`bgc-compiler/src/codegen/main_template.rs`) prints the same line.
+pub const STIFF_HINT: &str = "dopri5's step is limited by stability, not accuracy; \
+    try --solver radau5 (a stiff method) or auto (switches to radau5 when this happens)";
+
+const STIFF_PREFIX: &str = "warning: the problem looks stiff from t = ";
+
+/// The line printed after a dopri5 run whose stiffness test fired at `t` (the run
+/// itself succeeded, so it is a warning).
+pub fn stiffness_warning(t: f64) -> String {
+    format!("{STIFF_PREFIX}{t}: {STIFF_HINT}")
+}
+
+/// The time in a [`stiffness_warning`] line of `stderr` (the generated binary's).
+pub fn stiff_at_in(stderr: &str) -> Option<f64> {
+    stderr.lines().find_map(|line| {
+        let rest = line.strip_prefix(STIFF_PREFIX)?;
+        rest.split(':').next()?.trim().parse().ok()
+    })
+}
+
 /// The trace as a table with a `t` column, marked incomplete if the run stopped early.
 pub fn table(trace: &Trace, system: &ode::System) -> Table {
     let names = output_names(system, trace.n_outputs);
@@ -185,6 +206,7 @@ pub fn table(trace: &Trace, system: &ode::System) -> Table {
         columns,
         rows,
         incomplete,
+        stiff_at: trace.stats.costly_stiffness(),
     }
 }
 
@@ -232,6 +254,18 @@ mod tests {
         let mut trace = stopped(timeout.clone());
         blame_model(&mut trace, Some(note));
         assert_eq!(trace.status, Err(timeout));
+    }
+
+    #[test]
+    fn the_stiffness_warning_gives_its_time_back() {
+        let line = stiffness_warning(1.0413446630826078e-4);
+        assert!(
+            line.starts_with("warning: the problem looks stiff from t = 0.00010413446630826078: "),
+            "{line}"
+        );
+        let stderr = format!("12 steps (0 rejected), …, solver dopri5\n{line}\n");
+        assert_eq!(stiff_at_in(&stderr), Some(1.0413446630826078e-4));
+        assert_eq!(stiff_at_in("12 steps (0 rejected)\n"), None);
     }
 
     #[test]

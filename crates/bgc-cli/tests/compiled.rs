@@ -345,6 +345,12 @@ fn compare_backends(case: &Case, root: &Path, target: &Path) -> Trace {
     let s = &trace.stats;
     let expected = [s.steps, s.rejected, s.rhs_evals, s.jacobian_evals, s.events];
     assert_eq!(counts(&stderr), expected, "{what}: {stderr}");
+    // The same stiffness warning (or none), at the same time to the bit.
+    assert_eq!(
+        bgc_cli::run::stiff_at_in(&stderr).map(f64::to_bits),
+        s.costly_stiffness().map(f64::to_bits),
+        "{what}: {stderr}"
+    );
     trace
 }
 

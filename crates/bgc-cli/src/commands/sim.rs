@@ -56,6 +56,9 @@ pub fn run(args: &SimArgs) -> Result<(), CliError> {
         eprintln!("plot written to {}", path.display());
     }
     eprintln!("{summary_line}");
+    if let Some(t) = table.stiff_at {
+        eprintln!("{}", run::stiffness_warning(t));
+    }
     finish(&table, args.out.as_deref())
 }
 

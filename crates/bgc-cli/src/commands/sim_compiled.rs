@@ -14,6 +14,7 @@ use bgc_runtime::Options;
 use crate::compiled::run_compiled;
 use crate::error::{CliError, EXIT_SIM, EXIT_USAGE};
 use crate::output::{Incomplete, Table, fmt_number};
+use crate::run;
 
 /// Run the compiled model; returns its table and its summary line.
 pub fn run(
@@ -30,7 +31,7 @@ pub fn run(
             run.stderr.trim()
         )));
     }
-    let table = parse_csv(&run.csv).ok_or_else(|| {
+    let mut table = parse_csv(&run.csv).ok_or_else(|| {
         CliError::sim(format!(
             "the compiled model wrote no readable CSV: {}",
             run.stderr.trim()
@@ -43,6 +44,9 @@ pub fn run(
             run.stderr.trim()
         )));
     }
+    // The binary prints the stiffness warning as `bgc sim` does; its time goes into
+    // the table, and `bgc sim` prints the line again from there.
+    table.stiff_at = run::stiff_at_in(&run.stderr);
     Ok((table, run.summary))
 }
 
@@ -113,6 +117,7 @@ pub fn parse_csv(text: &str) -> Option<Table> {
         columns,
         rows,
         incomplete,
+        stiff_at: None,
     })
 }
 

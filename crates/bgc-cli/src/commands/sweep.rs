@@ -6,7 +6,8 @@
 //! last 20% of the run's time span, a steady-state amplitude for periodic responses —
 //! and `<name>_max_abs`, the largest |value| over the whole run. Runs that fail are
 //! still reported from the rows they computed, and listed in trailing
-//! `# run <i> (…): <reason> at t = …` comment lines; the exit code is then 3.
+//! `# run <i> (…): <reason> at t = …` comment lines; the exit code is then 3. Runs in
+//! which dopri5 found the problem stiff are counted in one warning line on stderr.
 
 use std::fmt::Write as _;
 
@@ -34,6 +35,8 @@ pub struct Measures {
     pub per_output: Vec<(f64, f64)>,
     /// The failure, described, and its time.
     pub failure: Option<(String, f64)>,
+    /// When dopri5's stiffness test fired (`Stats::stiff_at`).
+    pub stiff_at: Option<f64>,
 }
 
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
@@ -67,6 +70,9 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     }
     let failed = results.iter().filter(|m| m.failure.is_some()).count();
     eprintln!("{} runs, {failed} failed", results.len());
+    if let Some(line) = stiffness_warning(&grid, &results) {
+        eprintln!("{line}");
+    }
     if failed > 0 {
         return Err(CliError::sim(format!(
             "{failed} of {} runs did not complete (see the CSV comments)",
@@ -74,6 +80,20 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         )));
     }
     Ok(())
+}
+
+/// One line for all the runs found stiff: how many, and the first of them in grid order.
+fn stiffness_warning(grid: &[Vec<(String, f64)>], results: &[Measures]) -> Option<String> {
+    let mut stiff = (grid.iter().zip(results).enumerate())
+        .filter_map(|(i, (point, m))| Some((i, point, m.stiff_at?)));
+    let (i, point, t) = stiff.next()?;
+    let count = 1 + stiff.count();
+    Some(format!(
+        "warning: {count} of {} runs look stiff (run {i} ({}) from t = {t}): {}",
+        results.len(),
+        point_text(point),
+        run::STIFF_HINT
+    ))
 }
 
 /// `--param k=1,2 --param k=3` names one parameter on two axes: each grid point would
@@ -186,6 +206,7 @@ pub fn run_point(
             return Measures {
                 per_output: Vec::new(),
                 failure: Some((e.to_string(), options.t0)),
+                stiff_at: None,
             };
         }
     };
@@ -197,6 +218,7 @@ pub fn run_point(
         .as_ref()
         .err()
         .map(|e| (run::describe(e, system, &names), e.time()));
+    measures.stiff_at = trace.stats.stiff_at;
     measures
 }
 
@@ -226,6 +248,7 @@ pub fn measure(trace: &Trace, t0: f64, t_end: f64) -> Measures {
     Measures {
         per_output,
         failure: None,
+        stiff_at: None,
     }
 }
 

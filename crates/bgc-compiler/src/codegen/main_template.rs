@@ -97,6 +97,14 @@ fn summary(stats: &Stats, options: &Options) -> String {
     )
 }
 
+/// `bgc sim`'s `run::stiffness_warning`: the line after a dopri5 run whose stiffness
+/// test fired at `t` (the run itself succeeded).
+fn stiffness_warning(t: f64) -> String {
+    format!(
+        "warning: the problem looks stiff from t = {t}: dopri5's step is limited by stability, not accuracy; try --solver radau5 (a stiff method) or auto (switches to radau5 when this happens)"
+    )
+}
+
 /// `bgc sim`'s `run::blame_model`: a failed Newton block makes its variables NaN on
 /// purpose and says why in `last_error` ("… at t = T"); when the run stopped on a NaN
 /// at that very time, the block's failure is the cause. An older note is not.
@@ -191,6 +199,9 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     }
     eprintln!("{}", summary(&trace.stats, &opts));
+    if let Some(t) = trace.stats.costly_stiffness() {
+        eprintln!("{}", stiffness_warning(t));
+    }
     match &trace.status {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
