@@ -58,6 +58,10 @@ const D: [f64; 7] = [
     69997945.0 / 29380423.0,
 ];
 
+/// Hairer's bound on h·|λ| above which a step counts as limited by stability (the
+/// stability region reaches about −3.3 on the real axis).
+const HLAMB_STIFF: f64 = 3.25;
+
 /// The controller's memory after a (re)start.
 const FAC_OLD_START: f64 = 1e-4;
 /// Hairer's PI controller constants.
@@ -116,23 +120,23 @@ impl Dopri5 {
     /// (with fewer than 6 non-stiff steps in between) means the step is limited by
     /// stability, not accuracy. `t_end` is the end of the accepted step.
     fn stiffness_test(&mut self, h: f64, t_end: f64) {
-        let stage6 = &self.stage6;
-        let num: f64 = self.k[6]
-            .iter()
-            .zip(&self.k[5])
-            .map(|(a, b)| (a - b).powi(2))
-            .sum();
-        let den: f64 = self
-            .x_new
-            .iter()
-            .zip(stage6)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum();
-        if den > 0.0 && h * (num / den).sqrt() > 3.25 {
+        // One pass for both sums, and the squares compared (no root, no division): the
+        // test runs on every accepted step.
+        let n = self.x_new.len();
+        let (k7, k6) = (&self.k[6][..n], &self.k[5][..n]);
+        let (x_new, stage6) = (&self.x_new[..n], &self.stage6[..n]);
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..n {
+            let (dk, dx) = (k7[i] - k6[i], x_new[i] - stage6[i]);
+            num += dk * dk;
+            den += dx * dx;
+        }
+        if den > 0.0 && h * h * num > HLAMB_STIFF * HLAMB_STIFF * den {
             self.nonstiff_count = 0;
             self.stiff_count += 1;
             if self.stiff_count >= 15 {
                 self.stiff_since = Some(t_end);
+                self.stiff_steps = 1;
             }
         } else {
             self.nonstiff_count += 1;
@@ -205,11 +209,9 @@ impl Stepper for Dopri5 {
             self.fac_old = err.max(FAC_OLD_START);
             self.fac_old_pow = self.fac_old.powf(BETA);
             self.last_rejected = false;
-            if self.stiff_since.is_none() {
-                self.stiffness_test(h, t + h);
-            }
-            if self.stiff_since.is_some() {
-                self.stiff_steps += 1;
+            match self.stiff_since {
+                None => self.stiffness_test(h, t + h),
+                Some(_) => self.stiff_steps += 1,
             }
             self.store_dense(t, x, h);
             Attempt::Accepted { h_next }
