@@ -394,7 +394,8 @@ fn fill(plans: &Plans, regs: &mut [f64]) {
 fn compile_native(plans: &Plans, time: Reg, n_regs: usize) -> Option<native::NativeCode> {
     let runs = [&plans.rhs, &plans.roots, &plans.outputs, &plans.jacobian];
     let size: usize = runs.iter().map(|r| native::size(&r.plan)).sum();
-    if size > native::MAX_OPS {
+    // The code addresses registers by 32-bit byte offsets.
+    if size > native::MAX_OPS || n_regs >= 1 << 28 {
         return None;
     }
     let io: Vec<(Vec<usize>, Vec<usize>)> = (runs.iter())
