@@ -115,6 +115,17 @@ pub(super) fn run<R: Regs + ?Sized>(plan: &Plan, r: &mut R, solver: &mut Solver)
 }
 
 impl Solver {
+    /// A solver for `code`'s Newton blocks, with fresh work space and no failure.
+    pub fn new(code: &super::program::Lowered) -> Solver {
+        Solver {
+            blocks: code.blocks.clone(),
+            work: (code.newton_sizes.iter())
+                .map(|&n| NewtonWork::new(n))
+                .collect(),
+            failure: None,
+        }
+    }
+
     #[cold]
     #[inline(never)]
     pub(super) fn newton(&mut self, block: u32, r: &mut [f64]) {

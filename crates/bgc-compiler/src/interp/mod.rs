@@ -111,13 +111,7 @@ impl Program {
     ) -> Result<Program, ParamError> {
         let overridden = resolve_overrides(sys, overrides)?;
         let code = lower::lower(sys);
-        let mut solver = Solver {
-            blocks: code.blocks.clone(),
-            work: (code.newton_sizes.iter())
-                .map(|&n| NewtonWork::new(n))
-                .collect(),
-            failure: None,
-        };
+        let mut solver = Solver::new(&code);
         let mut regs = param_values(&code, &overridden, &mut solver);
         let values: Vec<f64> = code.params.iter().map(|p| regs[p.reg as usize]).collect();
         let settings = crate::settings::settings_at(sys, &values);
@@ -207,13 +201,7 @@ impl Program {
         overrides: &[(String, f64)],
     ) -> Result<Program, ParamError> {
         let overridden = resolve_overrides(sys, overrides)?;
-        let mut solver = Solver {
-            blocks: self.solver.blocks.clone(),
-            work: (self.code.newton_sizes.iter())
-                .map(|&n| NewtonWork::new(n))
-                .collect(),
-            failure: None,
-        };
+        let mut solver = Solver::new(&self.code);
         let mut regs = param_values(&self.code, &overridden, &mut solver);
         let values: Vec<f64> = (self.code.params.iter())
             .map(|p| regs[p.reg as usize])
