@@ -164,7 +164,9 @@ impl Program {
         regs.resize(next, 0.0);
         fill(&plans, &mut regs);
         let native = match engine {
-            Engine::Native => compile_native(&plans, code.time, regs.len()).map(Arc::new),
+            Engine::Native => {
+                compile_native(&plans, code.time, code.regs.len(), regs.len()).map(Arc::new)
+            }
             Engine::Steps => None,
         };
         Ok(Program {
@@ -379,7 +381,13 @@ fn fill(plans: &Plans, regs: &mut [f64]) {
 
 /// The four plans as machine code, unless they are too large or the host has no
 /// native back end.
-fn compile_native(plans: &Plans, time: Reg, n_regs: usize) -> Option<native::NativeCode> {
+/// `n_lowered`: the lowered registers, which come before the plans' own.
+fn compile_native(
+    plans: &Plans,
+    time: Reg,
+    n_lowered: usize,
+    n_regs: usize,
+) -> Option<native::NativeCode> {
     let runs = [&plans.rhs, &plans.roots, &plans.outputs, &plans.jacobian];
     let size: usize = runs.iter().map(|r| native::size(&r.plan)).sum();
     // The code addresses registers by 32-bit byte offsets.
@@ -389,12 +397,15 @@ fn compile_native(plans: &Plans, time: Reg, n_regs: usize) -> Option<native::Nat
     let io: Vec<(Vec<usize>, Vec<usize>)> = (runs.iter())
         .map(|r| (r.load.targets(), r.store.sources()))
         .collect();
-    let with_io: Vec<(&Plan, native::Io)> = (runs.iter().zip(&io))
-        .map(|(r, (states, results))| {
+    let with_io: Vec<(&Plan, native::Io)> = (runs.iter().zip(&io).enumerate())
+        .map(|(k, (r, (states, results)))| {
             let io = native::Io {
                 time,
                 states,
                 results,
+                first_private: n_lowered,
+                // The event code reads the roots (plan 1) from the buffer.
+                buffer_results: k == 1,
             };
             (&r.plan, io)
         })

@@ -1,17 +1,24 @@
 //! One plan as a Cranelift function: every op of the plan in order, as the step
-//! interpreter runs it, each value also stored in its register.
+//! interpreter runs it, on the same register buffer.
 //!
-//! The function is `fn(regs, x, out, t, context)`: it writes `t` and the states into
-//! their registers, runs the ops, and copies the results to `out` (states and results
-//! beyond [`INLINE_IO`] are left to the caller's copy loops). Values stay in
-//! machine registers between ops (a register read after its write in the same
-//! function is the SSA value, not a load); every write is still stored, because Newton
-//! blocks, later programs and the event code read the buffer. Each operation is the
-//! same IEEE operation in the same order as in the interpreter (no fusing, no
-//! reassociation; functions call the interpreter's own `call1`/`call2`), so results
-//! are bit-identical.
+//! The function is `fn(regs, x, out, t, context)`: it takes `t` and the states, runs
+//! the ops, and puts the results in `out`. In plans without Newton blocks the states
+//! are read from `x` and the results kept in `out` where they are ([`Home`]): nothing
+//! after the call reads them from the buffer, so no copies in or out (but the roots,
+//! which the event code reads, are also stored). With Newton blocks, up to
+//! [`INLINE_IO`] states and results are copied by the code, more by the caller's
+//! loops. Values stay in machine registers between ops (a register read after its
+//! write is the SSA value, not a load). A write is stored only when something may
+//! read it from memory: a later load (the value has left the [`WINDOW`], or a loop
+//! reads it), a Newton block, or the code after the call (the lowered registers and
+//! the results); in plans with Newton blocks every
+//! write is stored. Each operation is the same IEEE operation in the same order as in
+//! the interpreter (no fusing, no reassociation; functions call the interpreter's own
+//! `call1`/`call2`), so results are bit-identical. Ranges become loops
+//! ([`loops`](super::loops)), consecutive ones fused where they can be
+//! ([`fused`](super::fused)).
 
-use cranelift_codegen::ir::condcodes::{FloatCC, IntCC};
+use cranelift_codegen::ir::condcodes::FloatCC;
 use cranelift_codegen::ir::{
     AbiParam, Function, InstBuilder, MemFlagsData, Signature, Value, types,
 };
@@ -19,7 +26,8 @@ use cranelift_codegen::isa::TargetFrontendConfig;
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 
 use super::calls;
-use crate::interp::plan::{Kind, Lane, Op, Plan, Range, arity, slice_loop, split};
+use super::fused;
+use crate::interp::plan::{Kind, Op, Plan, Range, arity, split};
 use crate::interp::program::{Cmp, Instr, Reg};
 use crate::ode::Func;
 
@@ -30,7 +38,11 @@ use crate::ode::Func;
 const UNROLL: usize = 16;
 
 /// Groups of lanes a range loop does per trip.
-const UNROLL_BY: u32 = 4;
+pub(super) const UNROLL_BY: u32 = 4;
+
+/// The fewest iterations a fused loop runs (shorter ones are left to the range
+/// loops, or unrolled).
+const FUSED_MIN: u32 = UNROLL as u32;
 
 /// Whether the code copies `n` states (or results) itself: a few are loaded straight
 /// into machine registers; many are left to the interpreter's copy loops, which take
@@ -66,6 +78,41 @@ pub(in crate::interp) struct Io<'a> {
     pub states: &'a [usize],
     /// The register of each result, in result order.
     pub results: &'a [usize],
+    /// The first register of the plan's own (below it: the lowered registers, which
+    /// the buffer must hold for other code).
+    pub first_private: usize,
+    /// Whether the buffer must hold the results after the call (the event code reads
+    /// the roots there); else they may live in `out` alone.
+    pub buffer_results: bool,
+}
+
+/// Where a register's value is kept in memory: in the buffer, or (states and results
+/// of plans without Newton blocks) in the caller's `x` or `out` at an index, which
+/// spares the copies in and out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Home {
+    Regs,
+    X(u32),
+    Out(u32),
+}
+
+impl Home {
+    /// The memory alone, without the index.
+    pub fn memory(self) -> Home {
+        match self {
+            Home::Regs => Home::Regs,
+            Home::X(_) => Home::X(0),
+            Home::Out(_) => Home::Out(0),
+        }
+    }
+}
+
+/// Whether the code itself takes the states from `x` and puts the results in `out`
+/// (else the caller's `Load` and `Store` copy them).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Handles {
+    pub states: bool,
+    pub results: bool,
 }
 
 /// The signature of every plan function: `(regs, x, out, t, context)`.
@@ -89,7 +136,7 @@ pub(super) fn plan_function(
     io: &Io,
     n_regs: usize,
     target: TargetFrontendConfig,
-) {
+) -> Handles {
     let ptr = func.signature.params[0].value_type;
     let call_conv = func.signature.call_conv;
     let mut b = FunctionBuilder::new(func, ctx);
@@ -98,6 +145,12 @@ pub(super) fn plan_function(
     b.switch_to_block(entry);
     b.seal_block(entry);
     let params = b.block_params(entry).to_vec();
+    let total_reads = reads(plan, io, n_regs);
+    let mut keep = vec![false; n_regs];
+    keep[..io.first_private.min(n_regs)].fill(true);
+    for &r in io.results {
+        keep[r] = true;
+    }
     let mut e = Emitter {
         b,
         regs: params[0],
@@ -109,17 +162,60 @@ pub(super) fn plan_function(
         barrier: 0,
         undo: None,
         n_regs,
+        fills: plan.fills.clone(),
+        // A Newton block reads and writes the buffer in the interpreter's own code.
+        defer: !has_newton(plan),
+        reads: total_reads.clone(),
+        total_reads,
+        keep,
+        pending: Vec::new(),
+        x: params[1],
+        out: params[2],
+        home: vec![Home::Regs; n_regs],
+        out_of: vec![None; n_regs],
+        out_done: vec![false; io.results.len()],
     };
     e.set(io.time, params[3]);
-    let x = params[1];
-    for (i, &reg) in inlined(io.states).iter().enumerate() {
-        let v =
-            e.b.ins()
-                .load(types::F64, MemFlagsData::trusted(), x, offset(i));
-        e.set(reg as Reg, v);
+    // Without Newton blocks, nothing after the call reads the states or (but for the
+    // roots) the results from the buffer: they stay in `x` and `out`.
+    let homed = e.defer;
+    let handles = Handles {
+        states: homed || inline_io(io.states.len()),
+        results: (homed && !io.buffer_results) || inline_io(io.results.len()),
+    };
+    if homed {
+        for (i, &reg) in io.states.iter().enumerate() {
+            e.home[reg] = Home::X(i as u32);
+        }
+        if !io.buffer_results {
+            let written = written(plan, n_regs);
+            for (i, &reg) in io.results.iter().enumerate() {
+                if e.home[reg] == Home::Regs && written[reg] {
+                    e.home[reg] = Home::Out(i as u32);
+                }
+            }
+        }
+    } else {
+        for (i, &reg) in inlined(io.states).iter().enumerate() {
+            let v = (e.b.ins()).load(types::F64, MemFlagsData::trusted(), e.x, offset(i));
+            e.set(reg as Reg, v);
+        }
     }
-    for op in &plan.ops {
-        match *op {
+    if handles.results && e.home.iter().all(|h| !matches!(h, Home::Out(_))) {
+        // Results the code copies to `out` itself, as they are written.
+        for (i, &reg) in io.results.iter().enumerate().rev() {
+            e.out_of[reg] = Some(i as u32);
+        }
+    }
+    let mut k = 0;
+    while k < plan.ops.len() {
+        let fused = fused::fuse_from(plan, k, FUSED_MIN, UNROLL_BY, n_regs);
+        if let Some((f, n)) = fused.filter(|(f, _)| e.fusable(f)) {
+            e.fused_loop(&f);
+            k += n;
+            continue;
+        }
+        match plan.ops[k] {
             Op::One(ins) => e.instr(ins),
             Op::Range(i) => {
                 let g = plan.ranges[i as usize];
@@ -131,44 +227,81 @@ pub(super) fn plan_function(
             }
             Op::Arm { i, .. } => e.arm(plan, i),
         }
+        k += 1;
     }
-    let out = params[2];
-    for (i, &reg) in inlined(io.results).iter().enumerate() {
-        let v = e.get(reg as Reg);
-        e.b.ins().store(MemFlagsData::trusted(), v, out, offset(i));
+    if handles.results {
+        for (i, &reg) in io.results.iter().enumerate() {
+            if !e.out_done[i] && e.home[reg] != Home::Out(i as u32) {
+                let v = e.get(reg as Reg);
+                (e.b.ins()).store(MemFlagsData::trusted(), v, e.out, offset(i));
+            }
+        }
     }
+    e.flush_all();
     e.b.ins().return_(&[]);
     e.b.finalize(target);
+    handles
 }
 
 /// The byte offset of element `i` of an `f64` array.
-fn offset(i: usize) -> i32 {
+pub(super) fn offset(i: usize) -> i32 {
     i32::try_from(i * 8).expect("a buffer of fewer than 2^28 values")
 }
 
 /// Emits ops, keeping the value of each register known in this block.
-struct Emitter<'f> {
-    b: FunctionBuilder<'f>,
-    regs: Value,
+pub(super) struct Emitter<'f> {
+    pub b: FunctionBuilder<'f>,
+    pub regs: Value,
     /// The `calls::Context` pointer, for the Newton callback.
     context: Value,
     ptr: types::Type,
     call_conv: cranelift_codegen::isa::CallConv,
     /// The SSA value each register holds, where one is known and dominates the code
-    /// being emitted, and when it was last used (see [`WINDOW`]).
-    known: Vec<Option<Known>>,
+    /// being emitted (see [`Known`]).
+    pub known: Vec<Option<Known>>,
     /// Operations emitted so far.
-    clock: usize,
+    pub clock: usize,
     /// Values last used before this clock are not known (a Newton call came after).
     barrier: usize,
     /// While an arm is emitted: each change to `known`, with the entry it replaced, so
     /// that leaving the arm restores what was known before it.
     undo: Option<Vec<(usize, Option<Known>)>>,
-    n_regs: usize,
+    pub n_regs: usize,
+    /// The plan's fill blocks `(block, n, reg)`: registers holding copies of `reg`.
+    pub fills: Vec<(usize, usize, Reg)>,
+    /// Whether stores may be deferred, and dropped when nothing reads the value from
+    /// the buffer (see [`Emitter::set`]).
+    pub defer: bool,
+    /// Per register, the reads of it the plan has left, at most (counted before
+    /// emission, every operand of every op; each [`Emitter::get`] takes one off).
+    reads: Vec<u32>,
+    /// Per register, the reads of it in the whole plan.
+    pub total_reads: Vec<u32>,
+    /// Registers the buffer must hold when the function returns: the lowered ones
+    /// (time, states, modes, which other code reads) and the plan's results.
+    pub keep: Vec<bool>,
+    /// Registers whose known value may be pending (a superset).
+    pending: Vec<usize>,
+    /// The function's `x` and `out` parameters.
+    x: Value,
+    out: Value,
+    /// Where each register is kept in memory.
+    pub home: Vec<Home>,
+    /// Per register, the index in `out` of the result it holds, for results the code
+    /// writes to `out` itself; and per such result, whether `out` has its last value.
+    out_of: Vec<Option<u32>>,
+    out_done: Vec<bool>,
 }
 
-/// A register's value as an SSA value, and the clock when it was last used.
-type Known = (Value, usize);
+/// A register's value as an SSA value, the clock when it was last used (see
+/// [`WINDOW`]), and whether its store is still to come (`pending`): until then the
+/// buffer does not hold it.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Known {
+    pub value: Value,
+    pub used: usize,
+    pub pending: bool,
+}
 
 /// A value last used more than this many operations ago is loaded again rather than
 /// kept in a machine register: plans group independent operations by kind (for the
@@ -177,7 +310,7 @@ type Known = (Value, usize);
 const WINDOW: usize = 24;
 
 impl Emitter<'_> {
-    fn check(&self, r: Reg) -> usize {
+    pub fn check(&self, r: Reg) -> usize {
         let r = r as usize;
         assert!(
             r < self.n_regs,
@@ -187,14 +320,65 @@ impl Emitter<'_> {
         r
     }
 
-    fn get(&mut self, r: Reg) -> Value {
+    /// Register `r`'s value: the known one while it is recent (or not yet stored),
+    /// else loaded from the buffer.
+    pub fn get(&mut self, r: Reg) -> Value {
         let i = self.check(r);
-        let v = match self.known[i] {
-            Some((v, used)) if used >= self.barrier && self.clock - used <= WINDOW => v,
-            _ => (self.b.ins()).load(types::F64, MemFlagsData::trusted(), self.regs, offset(i)),
+        self.reads[i] = self.reads[i].saturating_sub(1);
+        let recent = |k: &Known| k.used >= self.barrier && self.clock - k.used <= WINDOW;
+        let (value, pending) = match self.known[i] {
+            Some(k) if k.pending || recent(&k) => (k.value, k.pending),
+            _ => (self.load(i), false),
         };
-        self.remember(i, Some((v, self.clock)));
-        v
+        let used = self.clock;
+        self.remember(
+            i,
+            Some(Known {
+                value,
+                used,
+                pending,
+            }),
+        );
+        value
+    }
+
+    /// Register `i`'s value from memory, at its home.
+    fn load(&mut self, i: usize) -> Value {
+        let (base, at) = self.address(i);
+        (self.b.ins()).load(types::F64, MemFlagsData::trusted(), base, at)
+    }
+
+    /// Register `i`'s value to memory, at its home.
+    fn store(&mut self, i: usize, v: Value) {
+        let (base, at) = self.address(i);
+        (self.b.ins()).store(MemFlagsData::trusted(), v, base, at);
+    }
+
+    /// Where register `i` is kept: a base pointer and a byte offset.
+    fn address(&self, i: usize) -> (Value, i32) {
+        match self.home[i] {
+            Home::Regs => (self.regs, offset(i)),
+            Home::X(k) => (self.x, offset(k as usize)),
+            Home::Out(k) => (self.out, offset(k as usize)),
+        }
+    }
+
+    /// The base pointer of the memory `home` is in.
+    pub fn base_of(&self, home: Home) -> Value {
+        match home {
+            Home::Regs => self.regs,
+            Home::X(_) => self.x,
+            Home::Out(_) => self.out,
+        }
+    }
+
+    /// Register `r` is written by code that stores it in the buffer (a loop): what
+    /// was known of it, and the copy of it in `out`, are stale.
+    pub fn forget(&mut self, r: usize) {
+        self.known[r] = None;
+        if let Some(k) = self.out_of[r] {
+            self.out_done[k as usize] = false;
+        }
     }
 
     fn remember(&mut self, i: usize, entry: Option<Known>) {
@@ -212,13 +396,97 @@ impl Emitter<'_> {
         }
     }
 
-    fn set(&mut self, r: Reg, v: Value) {
+    /// Register `r` gets `v`. Outside arms the store is deferred: it is made when the
+    /// value leaves the window (or before code that reads the buffer), and only if a
+    /// read of it is left or the buffer must keep it: most temporaries of a plan live
+    /// and die in machine registers.
+    pub fn set(&mut self, r: Reg, v: Value) {
         let i = self.check(r);
-        self.b
-            .ins()
-            .store(MemFlagsData::trusted(), v, self.regs, offset(i));
-        self.remember(i, Some((v, self.clock)));
+        // What the buffer must hold anyway is stored at once: kept pending, it would
+        // only stay live in a machine register (and spill across calls).
+        let defer = self.defer && self.undo.is_none() && !self.keep[i];
+        if matches!(self.home[i], Home::X(_)) {
+            // A plan writing a state's register (never, after renumbering): the buffer
+            // is its home from here on, as for any other register.
+            self.home[i] = Home::Regs;
+        }
+        if !defer {
+            self.store(i, v);
+        }
+        if let Some(k) = self.out_of[i] {
+            // A write in an arm is on one path only: `out` is then copied at the end.
+            let here = self.undo.is_none();
+            if here {
+                (self.b.ins()).store(MemFlagsData::trusted(), v, self.out, offset(k as usize));
+            }
+            self.out_done[k as usize] = here;
+        }
+        let used = self.clock;
+        self.remember(
+            i,
+            Some(Known {
+                value: v,
+                used,
+                pending: defer,
+            }),
+        );
         self.clock += 1;
+        if defer {
+            self.pending.push(i);
+            self.expire();
+        }
+    }
+
+    /// Register `r` holds `v`, which the buffer may lack (`pending`).
+    pub fn know(&mut self, r: usize, v: Value, pending: bool) {
+        let used = self.clock;
+        self.remember(
+            r,
+            Some(Known {
+                value: v,
+                used,
+                pending,
+            }),
+        );
+        if pending {
+            self.pending.push(r);
+        }
+    }
+
+    /// Store (or drop) the pending values that have left the window.
+    fn expire(&mut self) {
+        let mut list = std::mem::take(&mut self.pending);
+        list.retain(|&i| match self.known[i] {
+            Some(k) if k.pending => {
+                let old = self.clock - k.used > WINDOW;
+                if old {
+                    self.flush(i, k);
+                }
+                !old
+            }
+            _ => false,
+        });
+        self.pending = list;
+    }
+
+    /// Make the buffer hold every value it may be read for.
+    pub fn flush_all(&mut self) {
+        for i in std::mem::take(&mut self.pending) {
+            if let Some(k) = self.known[i].filter(|k| k.pending) {
+                self.flush(i, k);
+            }
+        }
+    }
+
+    /// Register `i`'s pending value `k`: stored if a read is left or it must be kept.
+    fn flush(&mut self, i: usize, k: Known) {
+        if self.reads[i] > 0 || self.keep[i] {
+            self.store(i, k.value);
+        }
+        self.known[i] = Some(Known {
+            pending: false,
+            ..k
+        });
     }
 
     /// 1.0 where `flag` (an `i8` truth) holds, else 0.0.
@@ -245,7 +513,7 @@ impl Emitter<'_> {
         self.b.inst_results(call)[0]
     }
 
-    fn instr(&mut self, ins: Instr) {
+    pub fn instr(&mut self, ins: Instr) {
         if let Instr::Newton { block } = ins {
             return self.newton(block);
         }
@@ -259,7 +527,7 @@ impl Emitter<'_> {
     }
 
     /// The value of an operation of `kind` on `args` (its first `arity(kind)`).
-    fn compute(&mut self, kind: Kind, args: [Option<Value>; 3]) -> Value {
+    pub fn compute(&mut self, kind: Kind, args: [Option<Value>; 3]) -> Value {
         let [a, b, c] = args;
         let (a, b, c) = (a.expect("every kind reads an operand"), b, c);
         let two = |b: Option<Value>| b.expect("the kind reads two operands");
@@ -322,97 +590,10 @@ impl Emitter<'_> {
         }
     }
 
-    /// Range `g` as a loop: one byte offset per distinct lane step, stepping through
-    /// the buffer; two elements per iteration where every lane steps by one and the
-    /// destination overlaps no source (`Range::unit`), the odd one after. What the
-    /// loop writes is not known after it.
-    fn range_loop(&mut self, g: &Range) {
-        let lanes: Vec<Lane> = std::iter::once(g.d)
-            .chain(g.s[..arity(g.kind)].iter().copied())
-            .collect();
-        for l in &lanes {
-            let last = l.start as i64 + l.step as i64 * (g.n as i64 - 1);
-            self.check(l.start);
-            self.check(Reg::try_from(last).expect("a range inside the buffer"));
-        }
-        let width: u32 = if g.unit && slice_loop(g.kind) { 2 } else { 1 };
-        let (ty, flags) = match width {
-            2 => (types::F64X2, MemFlagsData::new().with_notrap()),
-            _ => (types::F64, MemFlagsData::trusted()),
-        };
-        let mut steps: Vec<i32> = lanes.iter().map(|l| l.step).filter(|&s| s != 0).collect();
-        steps.sort_unstable();
-        steps.dedup();
-        let Some(&counter) = steps.first() else {
-            // Every lane repeats one register: nothing to step through.
-            return (0..g.n).for_each(|j| self.instr(g.at(j)));
-        };
-        // Each trip does UNROLL_BY groups of `width` elements: the loop's own
-        // instructions (offset, compare, branch, and the copy Cranelift adds on the back
-        // edge) would otherwise cost as much as the work.
-        let per_trip = width * UNROLL_BY;
-        let trips = g.n / per_trip;
-        let stride = |step: i32| i64::from(step) * 8 * i64::from(per_trip);
-        let (body, exit) = (self.b.create_block(), self.b.create_block());
-        let offsets: Vec<Value> = (steps.iter())
-            .map(|_| self.b.append_block_param(body, types::I64))
-            .collect();
-        let zero = self.b.ins().iconst(types::I64, 0);
-        let start: Vec<_> = steps.iter().map(|_| zero.into()).collect();
-        self.b.ins().jump(body, &start);
-        self.b.switch_to_block(body);
-        let bases: Vec<Value> = (lanes.iter())
-            .map(|l| match steps.binary_search(&l.step) {
-                Ok(k) => self.b.ins().iadd(self.regs, offsets[k]),
-                Err(_) => self.regs,
-            })
-            .collect();
-        // Element `u * width` of this trip, in lane `l`.
-        let at = |l: Lane, u: u32| {
-            let reg = i64::from(l.start) + i64::from(l.step) * i64::from(u * width);
-            offset(usize::try_from(reg).expect("a range inside the buffer"))
-        };
-        for u in 0..UNROLL_BY {
-            let mut args = [None; 3];
-            for ((arg, &l), &base) in args.iter_mut().zip(&lanes[1..]).zip(&bases[1..]) {
-                let v = if l.step == 0 && width == 2 {
-                    let v = self.b.ins().load(types::F64, flags, base, at(l, u));
-                    self.b.ins().splat(ty, v)
-                } else {
-                    self.b.ins().load(ty, flags, base, at(l, u))
-                };
-                *arg = Some(v);
-            }
-            let v = self.compute(g.kind, args);
-            (self.b.ins()).store(flags, v, bases[0], at(g.d, u));
-        }
-        let next: Vec<Value> = (steps.iter().zip(&offsets))
-            .map(|(&step, &o)| {
-                let by = self.b.ins().iconst(types::I64, stride(step));
-                self.b.ins().iadd(o, by)
-            })
-            .collect();
-        let end = self
-            .b
-            .ins()
-            .iconst(types::I64, stride(counter) * i64::from(trips));
-        let more = self.b.ins().icmp(IntCC::NotEqual, next[0], end);
-        let again: Vec<_> = next.iter().map(|&v| v.into()).collect();
-        self.b.ins().brif(more, body, &again, exit, &[]);
-        self.b.seal_block(body);
-        self.b.switch_to_block(exit);
-        self.b.seal_block(exit);
-        for k in 0..g.n {
-            let r = g.d.start as i64 + g.d.step as i64 * k as i64;
-            self.known[r as usize] = None;
-        }
-        self.clock += g.n as usize;
-        (trips * per_trip..g.n).for_each(|j| self.instr(g.at(j)));
-    }
-
     /// A call into the Newton solver, which reads and writes the buffer: nothing
     /// known before it is known after.
     fn newton(&mut self, block: u32) {
+        self.flush_all();
         let mut sig = Signature::new(self.call_conv);
         for ty in [self.ptr, types::I32] {
             sig.params.push(AbiParam::new(ty));
@@ -437,6 +618,15 @@ impl Emitter<'_> {
             self.b.create_block(),
         );
         let value = self.b.append_block_param(join, types::F64);
+        // An arm stores what it writes at once (a deferred store on one path only
+        // would leave the buffer unknown after the join), so what was pending for
+        // those registers is stored before.
+        for &ins in arm.then_instrs.iter().chain(&arm.else_instrs) {
+            let r = split(ins).1 as usize;
+            if let Some(k) = self.known[r].filter(|k| k.pending) {
+                self.flush(r, k);
+            }
+        }
         self.b.ins().brif(flag, then_block, &[], else_block, &[]);
         assert!(self.undo.is_none(), "an arm holds no arm");
         self.undo = Some(Vec::new());
@@ -465,4 +655,66 @@ impl Emitter<'_> {
         }
         self.set(arm.d, value);
     }
+}
+
+/// Whether `plan` calls a Newton block.
+fn has_newton(plan: &Plan) -> bool {
+    (plan.ops.iter()).any(|op| matches!(op, Op::One(Instr::Newton { .. })))
+}
+
+/// Per register, how many times `plan` reads it (every operand of every op, both
+/// sides of every arm, each result once).
+fn reads(plan: &Plan, io: &Io, n_regs: usize) -> Vec<u32> {
+    let mut reads = vec![0u32; n_regs];
+    let mut read = |r: Reg| {
+        if let Some(n) = reads.get_mut(r as usize) {
+            *n = n.saturating_add(1);
+        }
+    };
+    let instr = |ins: Instr, read: &mut dyn FnMut(Reg)| {
+        if !matches!(ins, Instr::Newton { .. }) {
+            let (kind, _, s) = split(ins);
+            s[..arity(kind)].iter().for_each(|&r| read(r));
+        }
+    };
+    for op in &plan.ops {
+        match *op {
+            Op::One(ins) => instr(ins, &mut read),
+            Op::Range(i) => {
+                let g = &plan.ranges[i as usize];
+                (0..g.n).for_each(|j| instr(g.at(j), &mut read));
+            }
+            Op::Arm { i, .. } => {
+                let arm = &plan.arms[i as usize];
+                [arm.c, arm.a, arm.b].into_iter().for_each(&mut read);
+                for &ins in arm.then_instrs.iter().chain(&arm.else_instrs) {
+                    instr(ins, &mut read);
+                }
+            }
+        }
+    }
+    io.results.iter().for_each(|&r| read(r as Reg));
+    reads
+}
+
+/// Per register, whether `plan` writes it outside arms (so on every path).
+fn written(plan: &Plan, n_regs: usize) -> Vec<bool> {
+    let mut written = vec![false; n_regs];
+    let mut write = |r: Reg| {
+        if let Some(w) = written.get_mut(r as usize) {
+            *w = true;
+        }
+    };
+    for op in &plan.ops {
+        match *op {
+            Op::One(Instr::Newton { .. }) => {}
+            Op::One(ins) => write(split(ins).1),
+            Op::Range(i) => {
+                let g = &plan.ranges[i as usize];
+                (0..g.n).for_each(|j| write(split(g.at(j)).1));
+            }
+            Op::Arm { d, .. } => write(d),
+        }
+    }
+    written
 }

@@ -12,6 +12,8 @@
 
 mod calls;
 mod emit;
+mod fused;
+mod loops;
 
 use cranelift_codegen::settings::{self, Configurable};
 use cranelift_frontend::FunctionBuilderContext;
@@ -119,17 +121,18 @@ pub(super) fn compile(plans: &[(&Plan, Io)], n_regs: usize) -> Option<NativeCode
     for (k, (plan, io)) in plans.iter().enumerate() {
         context.func.signature = emit::signature(ptr, call_conv);
         let target = module.target_config();
-        emit::plan_function(&mut context.func, &mut builder, plan, io, n_regs, target);
+        let handles =
+            emit::plan_function(&mut context.func, &mut builder, plan, io, n_regs, target);
         let id =
             (module.declare_function(&format!("plan{k}"), Linkage::Local, &context.func.signature))
                 .ok()?;
         module.define_function(id, &mut context).ok()?;
         module.clear_context(&mut context);
-        ids.push((id, io.states.len(), io.results.len()));
+        ids.push((id, io.states.len(), io.results.len(), handles));
     }
     module.finalize_definitions().ok()?;
     let entries = (ids.into_iter())
-        .map(|(id, n_states, n_results)| {
+        .map(|(id, n_states, n_results, handles)| {
             let address = module.get_finalized_function(id);
             // SAFETY: `address` is the finalised code of a function declared with
             // `emit::signature`, which is `PlanFn`'s (pointers, pointers, f64, pointer
@@ -139,8 +142,8 @@ pub(super) fn compile(plans: &[(&Plan, Io)], n_regs: usize) -> Option<NativeCode
                 code,
                 n_states,
                 n_results,
-                loads: emit::inline_io(n_states),
-                stores: emit::inline_io(n_results),
+                loads: handles.states,
+                stores: handles.results,
             }
         })
         .collect();
