@@ -1,11 +1,11 @@
 //! Structural checks on the flat graph: every port bonded exactly once (junctions at
 //! least once), and warnings for bonds drawn against an element's usual orientation.
 
-use bgc_parser::Diagnostic;
+use bgc_parser::{Diagnostic, Span};
 
 use super::codes;
 use super::flatten::Flattener;
-use crate::graph::{BondId, ElementKind, Ports};
+use crate::graph::{BondId, Element, ElementKind, Ports};
 
 /// Which way the usual bond orientation points at a one-port kind.
 fn usual_into(kind: ElementKind) -> Option<bool> {
@@ -131,6 +131,11 @@ impl Flattener<'_> {
         for bond in &self.graph.bonds {
             for (end, is_into) in [(bond.from, false), (bond.to, true)] {
                 let element = &self.graph.elements[end.element.index()];
+                if element.kind.ports() == Some(2) {
+                    self.diags
+                        .extend(two_port_orientation(bond.span, element, end.port, is_into));
+                    continue;
+                }
                 let Some(usual) = usual_into(element.kind) else {
                     continue;
                 };
@@ -156,6 +161,43 @@ impl Flattener<'_> {
             }
         }
     }
+}
+
+/// A TF/GY (or modulated one) takes power in at port 1 and gives it out at port 2;
+/// its law reads the bonds as drawn, so a bond drawn the other way at one port
+/// makes the element create or destroy power. Silently accepting that hid a sign
+/// error, so it gets the same warning as a one-port drawn backwards.
+fn two_port_orientation(
+    span: Span,
+    element: &Element,
+    port: u8,
+    is_into: bool,
+) -> Option<Diagnostic> {
+    let usual = port == 1;
+    if usual == is_into {
+        return None;
+    }
+    let (expected, actual) = if usual {
+        ("into", "out of")
+    } else {
+        ("out of", "into")
+    };
+    let kind = element.kind.as_str();
+    let name = short(&element.name);
+    Some(
+        Diagnostic::warning(
+            codes::ORIENTATION,
+            span,
+            format!(
+                "this bond points {actual} port {port} of {kind} `{}`; the usual orientation is {expected} it",
+                element.name
+            ),
+        )
+        .with_note(
+            "the law is kept as written, so the power at this port flips sign (with one port flipped, the element no longer conserves power)",
+        )
+        .with_hint(format!("power enters at `{name}.1` and leaves at `{name}.2`")),
+    )
 }
 
 impl Flattener<'_> {
