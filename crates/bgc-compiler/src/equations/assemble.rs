@@ -15,6 +15,7 @@ use super::loops::{Block, NewtonBlock};
 use super::memo::OnePassMemo;
 use super::rebuild::rebuild;
 use super::sort::read_vars;
+use crate::frontend::{eval_const, param_values};
 use crate::graph::{BondGraph, ElementKind, Expr};
 use crate::ode::{self, Node, NodeId};
 
@@ -333,6 +334,7 @@ fn count_uses(ctx: &Ctx<'_>, blocks: &[Block], deps: &Deps) -> Vec<u32> {
 fn note_differential_causality(ctx: &mut Ctx<'_>) {
     let graph = ctx.graph;
     let mut notes = Vec::new();
+    let mut defaults: Option<Vec<f64>> = None;
     for (i, state) in ctx.state_of.iter().enumerate() {
         let Some(StateRef::Dependent(u)) = state else {
             continue;
@@ -369,6 +371,45 @@ fn note_differential_causality(ctx: &mut Ctx<'_>) {
             element.span,
             message,
         ));
+        // A dependent element has no state of its own, so its `p0`/`q0` was dropped
+        // without a word (two rigidly coupled masses, each given a start velocity,
+        // ran at the first one's). Warn unless it is zero at the defaults, as the
+        // stdlib's `p0 = m*v0` is when `v0` is not set.
+        if let Some(init) = &element.initial {
+            let values = defaults.get_or_insert_with(|| param_values(graph));
+            if eval_const(init, values) != Some(0.0) {
+                let (arg, state) = if element.kind == ElementKind::I {
+                    ("p0", "momentum")
+                } else {
+                    ("q0", "displacement")
+                };
+                let (from, hint) = match coupled.len() {
+                    0 => (
+                        "the graph".to_string(),
+                        format!("remove `{arg}`: the sources around it fix this state"),
+                    ),
+                    1 => (
+                        format!("the state of {}", coupled[0]),
+                        format!("give the initial state on {} instead", coupled[0]),
+                    ),
+                    _ => (
+                        format!("the states of {}", coupled.join(", ")),
+                        format!("give the initial state on {} instead", coupled.join(" or ")),
+                    ),
+                };
+                notes.push(
+                    Diagnostic::warning(
+                        codes::DEPENDENT_INITIAL_STATE,
+                        element.span,
+                        format!(
+                            "the initial state `{arg}` of `{}` is not used: in differential causality its {state} follows from {from}",
+                            element.name
+                        ),
+                    )
+                    .with_hint(hint),
+                );
+            }
+        }
     }
     ctx.diags.extend(notes);
 }

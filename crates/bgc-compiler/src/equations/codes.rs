@@ -24,3 +24,6 @@ pub const UNDEFINED_QUANTITY: &str = "E010";
 /// An R law given in one form only, used inverted (symbolically) because causality
 /// needs the other form.
 pub const SYMBOLIC_INVERSION: &str = "E011";
+/// An initial state given to a storage element in differential causality: its state
+/// follows from the others', so the value is not used (warning).
+pub const DEPENDENT_INITIAL_STATE: &str = "E012";

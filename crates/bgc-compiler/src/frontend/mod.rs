@@ -36,6 +36,7 @@ use bgc_parser::ast::Item;
 use bgc_parser::{Diagnostic, FileId, Span, has_errors};
 
 pub use docs::{ItemDoc, ItemKind, ParamDoc, PortDoc, SignalDoc, library_items};
+pub(crate) use params::{eval_const, param_values};
 pub use print::print_graph;
 pub use units::si_factor;
 
