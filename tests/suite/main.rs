@@ -1,5 +1,6 @@
 //! One integration binary for every data-driven test (faster to build, runs in parallel).
 
+mod blind_models;
 mod closed_form;
 mod determinism;
 mod engines;
