@@ -342,3 +342,44 @@ fn a_bond_into_a_port_where_power_leaves_is_an_error_with_the_spelling() {
     assert!(error.message.contains("power leaves the capsule at `w.o`"));
     assert_eq!(error.hint.as_deref(), Some("write `w -> j`"));
 }
+
+#[test]
+fn a_wheatstone_bridge_is_one_algebraic_loop_with_the_nodal_solution() {
+    let (sys, diags) = compile("networks.bg", Some("Bridge"));
+    assert!(
+        codes(&diags, Severity::Note).contains(&"E005"),
+        "{diags:#?}"
+    );
+    let sys = sys.expect("compiles");
+    let trace = run(&sys);
+    for (name, want) in [
+        ("vb", 126.0 / 17.0),
+        ("vc", 116.0 / 17.0),
+        ("i", 71.0 / 17.0),
+        ("i5", 2.0 / 17.0),
+    ] {
+        assert_close(name, at(&trace, &sys, name, 1.0), want, 1e-12);
+    }
+}
+
+#[test]
+fn storage_rigidly_coupled_through_transformers_and_gyrators_shares_one_state() {
+    let (sys, diags) = compile("networks.bg", Some("Coupled"));
+    let notes = codes(&diags, Severity::Note);
+    assert_eq!(
+        notes.iter().filter(|c| **c == "E007").count(),
+        3,
+        "{diags:#?}"
+    );
+    let sys = sys.expect("compiles");
+    assert_eq!(sys.states.len(), 3, "one state per coupled pair");
+    let trace = run(&sys);
+    for t in [0.5, 1.0, 2.0] {
+        assert_close("q1", at(&trace, &sys, "q1", t), 0.8 * t, 1e-9);
+        assert_close("q2", at(&trace, &sys, "q2", t), 0.4 * t, 1e-9);
+        assert_close("v1", at(&trace, &sys, "v1", t), t / 19.0, 1e-9);
+        assert_close("v2", at(&trace, &sys, "v2", t), 3.0 * t / 19.0, 1e-9);
+        assert_close("v3", at(&trace, &sys, "v3", t), t / 5.0, 1e-9);
+        assert_close("e3", at(&trace, &sys, "e3", t), 2.0 * t / 5.0, 1e-9);
+    }
+}
