@@ -111,6 +111,11 @@ pub struct Ctx<'g> {
     /// Unknown → the unknown that is its time derivative.
     pub derivative_of: FastMap<u32, u32>,
     pub diags: Vec<Diagnostic>,
+    /// An R law without a symbolic inverse is announced as solved numerically (E004)
+    /// when its law is lowered; if the loop stage then finds the law affine and solves
+    /// it symbolically, the warning at this index in `diags` is replaced by the one
+    /// kept here (keyed by the unknown the law defines).
+    pub numeric_laws: FastMap<u32, (usize, Diagnostic)>,
     /// By node id: 0 not yet known, 1 varies, 2 constant (ids are dense).
     constant_memo: Vec<u8>,
 }
@@ -149,6 +154,7 @@ impl<'g> Ctx<'g> {
             relation_index: FastMap::default(),
             derivative_of: FastMap::default(),
             diags: Vec::new(),
+            numeric_laws: FastMap::default(),
             constant_memo: Vec::new(),
         }
     }

@@ -255,6 +255,16 @@ fn resistor(ctx: &mut Ctx<'_>, id: ElementId, element: &Element) {
     } else {
         ("e", "f")
     };
+    let inverted_symbolically = Diagnostic::warning(
+        codes::SYMBOLIC_INVERSION,
+        law.span,
+        format!(
+            "the law of `{}` gives {have}, but causality needs its {need}: it is inverted symbolically",
+            element.name
+        ),
+    )
+    .with_note(format!("causality gives `{}` its {have} and needs its {need}", element.name))
+    .with_hint(format!("add the law in the form `{need} = …` to use your own"));
     if let Some(inverse) = invert(&law.rhs, &is_output, inp.clone()) {
         let value = ctx.lower(&inverse, &element.name, law.span);
         ctx.define(out, Def::Explicit(value), Origin::Element(id));
@@ -264,18 +274,7 @@ fn resistor(ctx: &mut Ctx<'_>, id: ElementId, element: &Element) {
         if proportional(&law.rhs, &is_output) {
             return;
         }
-        ctx.diags.push(
-            Diagnostic::warning(
-                codes::SYMBOLIC_INVERSION,
-                law.span,
-                format!(
-                    "the law of `{}` gives {have}, but causality needs its {need}: it is inverted symbolically",
-                    element.name
-                ),
-            )
-            .with_note(format!("causality gives `{}` its {have} and needs its {need}", element.name))
-            .with_hint(format!("add the law in the form `{need} = …` to use your own")),
-        );
+        ctx.diags.push(inverted_symbolically);
         return;
     }
     // No clean inverse: `law.rhs(out) - input = 0`, solved for `out` at run time.
@@ -295,6 +294,10 @@ fn resistor(ctx: &mut Ctx<'_>, id: ElementId, element: &Element) {
         .with_note(format!("causality gives `{}` its {have} and needs its {need}", element.name))
         .with_hint(format!("add the law in the form `{need} = …` to avoid the iteration")),
     );
+    // `invert` knows one occurrence of the unknown; `e = 2*f + 3*f` is affine all
+    // the same, and the loop stage then solves it symbolically (see `numeric_laws`).
+    ctx.numeric_laws
+        .insert(out, (ctx.diags.len() - 1, inverted_symbolically));
 }
 
 fn source(ctx: &mut Ctx<'_>, id: ElementId, element: &Element, imposed: Var) {

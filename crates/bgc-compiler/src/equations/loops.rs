@@ -103,16 +103,24 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &Rows, members: &[u32]) -> Vec<Block>
         for (&t, &value) in tears.iter().zip(&solution) {
             ctx.unknowns[t as usize].def = Some(Def::Explicit(value));
             blocks.push(Block::Assign(t));
+            // An R law announced as solved numerically turned out affine: say what
+            // was done instead (no iteration happens at run time).
+            if let Some((index, symbolic)) = ctx.numeric_laws.remove(&t) {
+                ctx.diags[index] = symbolic;
+            }
         }
         if !differential {
-            ctx.diags.push(Diagnostic::note(
-                codes::LOOP_SOLVED,
-                span,
+            // One member is an implicit law of its own, not a loop ("of 1 variables").
+            let message = if members.len() == 1 {
+                format!("the implicit equation of {names} is solved symbolically")
+            } else {
                 format!(
                     "algebraic loop of {} variables solved symbolically for {names}",
                     members.len()
-                ),
-            ));
+                )
+            };
+            ctx.diags
+                .push(Diagnostic::note(codes::LOOP_SOLVED, span, message));
         }
     } else {
         let (message, why) = if members.len() == 1 {
