@@ -383,3 +383,26 @@ fn storage_rigidly_coupled_through_transformers_and_gyrators_shares_one_state() 
         assert_close("e3", at(&trace, &sys, "e3", t), 2.0 * t / 5.0, 1e-9);
     }
 }
+
+#[test]
+fn affine_r_laws_without_a_direct_inverse_are_announced_as_symbolic() {
+    let (sys, diags) = compile("affine_r_laws.bg", None);
+    let warnings = codes(&diags, Severity::Warning);
+    assert_eq!(warnings, ["E011", "E011", "E011"], "{diags:#?}");
+    let sys = sys.expect("compiles");
+    assert!(
+        sys.steps
+            .iter()
+            .all(|s| !matches!(s, ode::Step::Newton { .. })),
+        "no iteration at run time"
+    );
+    let trace = run(&sys);
+    for k in 0..=6 {
+        let t = 0.5 * f64::from(k);
+        let e = 6.0 * t.cos();
+        let kink = if e > 0.0 { e / 2.0 } else { e / 3.0 };
+        assert_close("two", at(&trace, &sys, "two_f", t), 2.0, 1e-12);
+        assert_close("half", at(&trace, &sys, "half_f", t), 18.0, 1e-12);
+        assert_close("kink", at(&trace, &sys, "kink_f", t), kink, 1e-12);
+    }
+}
