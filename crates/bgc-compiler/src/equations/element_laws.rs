@@ -203,6 +203,17 @@ fn dependent_without_inverse(
         ))
         .with_hint(format!("add the law in the form `{state_name} = …` to avoid the iteration")),
     );
+    // As for R laws: an affine law (`f = p/2 + p/4`) is solved symbolically by the
+    // loop stage after all, and then this warning gives way to a note.
+    let symbolic = Diagnostic::note(
+        codes::LOOP_SOLVED,
+        law.span,
+        format!(
+            "the law of `{}` is solved for {state_name} symbolically",
+            element.name
+        ),
+    );
+    ctx.numeric_laws.insert(u, (ctx.diags.len() - 1, symbolic));
 }
 
 /// Whether `expr` is `x`, `c·x`, `x·c` or `x/c` with `c` free of `x`.
