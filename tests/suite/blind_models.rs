@@ -406,3 +406,24 @@ fn affine_r_laws_without_a_direct_inverse_are_announced_as_symbolic() {
         assert_close("kink", at(&trace, &sys, "kink_f", t), kink, 1e-12);
     }
 }
+
+#[test]
+fn a_dependent_inertia_with_an_affine_law_is_not_announced_as_numerical() {
+    let (sys, diags) = compile("dependent_laws.bg", None);
+    let numeric: Vec<&str> = diags
+        .iter()
+        .filter(|d| d.code == "E004")
+        .map(|d| d.message.split('`').nth(1).expect("a name"))
+        .collect();
+    assert_eq!(numeric, ["b2"], "{diags:#?}");
+    assert!(
+        diags.iter().any(|d| d.severity == Severity::Note
+            && d.message.contains("`b` is solved for p symbolically")),
+        "{diags:#?}"
+    );
+    let sys = sys.expect("compiles");
+    let trace = run(&sys);
+    assert_close("v", at(&trace, &sys, "v", 0.5), 9.0 / 7.0, 1e-9);
+    assert_close("v", at(&trace, &sys, "v", 1.0), 18.0 / 7.0, 1e-9);
+    assert_close("v2", at(&trace, &sys, "v2", 1.0), 2.0, 1e-7);
+}
