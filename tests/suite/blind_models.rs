@@ -427,3 +427,27 @@ fn a_dependent_inertia_with_an_affine_law_is_not_announced_as_numerical() {
     assert_close("v", at(&trace, &sys, "v", 1.0), 18.0 / 7.0, 1e-9);
     assert_close("v2", at(&trace, &sys, "v2", 1.0), 2.0, 1e-7);
 }
+
+#[test]
+fn capsule_inputs_outputs_and_dotted_probes_carry_the_hand_signals() {
+    let sys = system("signals.bg", None);
+    let trace = run(&sys);
+    for t in [0.5_f64, 1.0] {
+        let decay = (-4.0 * t).exp();
+        let v = 1.5 * (t - 0.25 + decay / 4.0);
+        let x = 1.5 * (t * t / 2.0 - t / 4.0 + (1.0 - decay) / 16.0);
+        let v2 = (1.0 - decay) / 2.0;
+        assert_close("pe", at(&trace, &sys, "pe", t), 6.0 * t, 1e-12);
+        assert_close("v", at(&trace, &sys, "v", t), v, 1e-8);
+        assert_close("x", at(&trace, &sys, "x", t), x, 1e-8);
+        assert_close("tw", at(&trace, &sys, "tw", t), 6.0 * t, 1e-12);
+        assert_close("v2", at(&trace, &sys, "v2", t), v2, 1e-8);
+        assert_close("r3f", at(&trace, &sys, "r3f", t), v2 + 2.0, 1e-8);
+        assert_close("oc", at(&trace, &sys, "oc", t), 7.0, 1e-15);
+        assert_close("ou", at(&trace, &sys, "ou", t), 6.0, 1e-15);
+    }
+    let overrides = [("mass".to_string(), 4.0)];
+    let trace = simulate(&sys, &overrides, &SolverArgs::default());
+    assert_close("ou", at(&trace, &sys, "ou", 1.0), 8.0, 1e-15);
+    assert_close("oc", at(&trace, &sys, "oc", 1.0), 7.0, 1e-15);
+}
