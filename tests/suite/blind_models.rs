@@ -451,3 +451,24 @@ fn capsule_inputs_outputs_and_dotted_probes_carry_the_hand_signals() {
     assert_close("ou", at(&trace, &sys, "ou", 1.0), 8.0, 1e-15);
     assert_close("oc", at(&trace, &sys, "oc", 1.0), 7.0, 1e-15);
 }
+
+#[test]
+fn two_masses_started_in_their_first_mode_stay_in_it_with_constant_energy() {
+    let sys = system("two_mass_mode.bg", None);
+    let trace = run(&sys);
+    let phi = (1.0 + 5.0_f64.sqrt()) / 2.0;
+    let w1 = ((3.0 - 5.0_f64.sqrt()) / 2.0).sqrt();
+    let energy = (1.0 + (1.0 - phi).powi(2)) / 2.0;
+    let (x1, rel, e) = (
+        column(&trace, &sys, "x1"),
+        column(&trace, &sys, "rel"),
+        column(&trace, &sys, "energy"),
+    );
+    assert_eq!(trace.len(), 41);
+    for (k, &t) in trace.t.iter().enumerate() {
+        let c = (w1 * t).cos();
+        assert!((x1[k] - c).abs() < 1e-7, "x1 at {t}: {} vs {c}", x1[k]);
+        assert!((rel[k] - (1.0 - phi) * c).abs() < 1e-7, "rel at {t}");
+        assert!((e[k] - energy).abs() < 1e-7, "energy at {t}: {}", e[k]);
+    }
+}
