@@ -286,7 +286,7 @@ fn a_bond_into_port_2_of_a_transformer_warns_and_keeps_the_law() {
 
 #[test]
 fn a_start_momentum_on_a_rigidly_coupled_inertia_is_reported_as_unused() {
-    let (sys, diags) = compile("dependent_initial_state.bg", None);
+    let (sys, diags) = compile("dependent_initial_state.bg", Some("DependentInitialState"));
     let unused: Vec<&Diagnostic> = diags.iter().filter(|d| d.code == "E012").collect();
     assert_eq!(unused.len(), 1, "{diags:#?}");
     assert_eq!(unused[0].severity, Severity::Warning);
@@ -471,4 +471,20 @@ fn two_masses_started_in_their_first_mode_stay_in_it_with_constant_energy() {
         assert!((rel[k] - (1.0 - phi) * c).abs() < 1e-7, "rel at {t}");
         assert!((e[k] - energy).abs() < 1e-7, "energy at {t}: {}", e[k]);
     }
+}
+
+#[test]
+fn a_start_speed_on_a_geared_stdlib_inertia_is_reported_and_a_default_one_is_not() {
+    let (sys, diags) = compile("dependent_initial_state.bg", Some("GearedInertias"));
+    let unused: Vec<&str> = diags
+        .iter()
+        .filter(|d| d.code == "E012")
+        .map(|d| d.message.as_str())
+        .collect();
+    assert_eq!(unused.len(), 1, "{diags:#?}");
+    assert!(unused[0].contains("`p0` of `b.rotor`"), "{}", unused[0]);
+    let sys = sys.expect("warnings only");
+    let trace = run(&sys);
+    assert_close("wb", at(&trace, &sys, "wb", 1.0), 2.0, 1e-12);
+    assert_close("wc", at(&trace, &sys, "wc", 1.0), 2.0, 1e-12);
 }
