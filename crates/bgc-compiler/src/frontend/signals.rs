@@ -43,6 +43,7 @@ impl<'a> Flattener<'a> {
         if segments.len() == 1 {
             if let Some(own) = ctx.own
                 && let Some(var) = parse_var(&first.name)
+                && !self.names_a_missing_state(own, var, first, ctx.scope)
             {
                 self.warn_shadowed(own, var, first, ctx.scope);
                 return self.element_var(own, var, span, ctx, true);
@@ -272,6 +273,27 @@ impl<'a> Flattener<'a> {
         let read = if own { Read::OwnVar } else { Read::OtherVar };
         self.check_read(ctx, span, read, &format!("`{shown}`"));
         expr
+    }
+
+    /// Whether a bare `p` or `q` in the law or argument of an element without that
+    /// state (an Se, an R, …) names a value of the scope instead: the element has no
+    /// such variable of its own, so the only reading that means anything is the
+    /// value. `Se pump (e = p)` with `param p = 10 [bar]` was refused ("Se `pump`
+    /// has no state `p`", after a warning that `p` was that missing state).
+    fn names_a_missing_state(
+        &self,
+        own: ElementId,
+        var: Var,
+        name: &ast::Ident,
+        scope: ScopeId,
+    ) -> bool {
+        let kind = self.graph.elements[own.index()].kind;
+        matches!(var, Var::P | Var::Q)
+            && !readable_vars(kind).contains(&var_str(var))
+            && matches!(
+                self.scopes[scope].get(&name.name),
+                Some(Entry::Param(_) | Entry::Input(_) | Entry::Output(_))
+            )
     }
 
     /// A bare `e f p q` in an element's law or argument is its own variable; warn
