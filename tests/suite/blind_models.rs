@@ -488,3 +488,13 @@ fn a_start_speed_on_a_geared_stdlib_inertia_is_reported_and_a_default_one_is_not
     assert_close("wb", at(&trace, &sys, "wb", 1.0), 2.0, 1e-12);
     assert_close("wc", at(&trace, &sys, "wc", 1.0), 2.0, 1e-12);
 }
+
+#[test]
+fn a_param_named_p_or_q_is_read_in_elements_without_that_state() {
+    let (sys, diags) = compile("pressure_named_p.bg", None);
+    assert!(diags.is_empty(), "{diags:#?}");
+    let sys = sys.expect("compiles");
+    let trace = run(&sys);
+    assert_close("force", at(&trace, &sys, "force", 2.0), 1e6 * 20e-4, 1e-9);
+    assert_close("leak", at(&trace, &sys, "leak", 2.0), 1e-3 / 60.0, 1e-12);
+}
