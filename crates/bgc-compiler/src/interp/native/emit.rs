@@ -179,21 +179,9 @@ pub(super) fn plan_function(
     // Without Newton blocks, nothing after the call reads the states or (but for the
     // roots) the results from the buffer: they stay in `x` and `out`.
     let homed = e.defer;
-    let handles = Handles {
-        states: homed || inline_io(io.states.len()),
-        results: (homed && !io.buffer_results) || inline_io(io.results.len()),
-    };
     if homed {
         for (i, &reg) in io.states.iter().enumerate() {
             e.home[reg] = Home::X(i as u32);
-        }
-        if !io.buffer_results {
-            let written = written(plan, n_regs);
-            for (i, &reg) in io.results.iter().enumerate() {
-                if e.home[reg] == Home::Regs && written[reg] {
-                    e.home[reg] = Home::Out(i as u32);
-                }
-            }
         }
     } else {
         for (i, &reg) in inlined(io.states).iter().enumerate() {
@@ -201,15 +189,27 @@ pub(super) fn plan_function(
             e.set(reg as Reg, v);
         }
     }
-    if handles.results && e.home.iter().all(|h| !matches!(h, Home::Out(_))) {
+    let out_homes = homed && !io.buffer_results && e.home_results(plan, io);
+    let handles = Handles {
+        states: homed || inline_io(io.states.len()),
+        results: out_homes || inline_io(io.results.len()),
+    };
+    if handles.results && !out_homes {
         // Results the code copies to `out` itself, as they are written.
         for (i, &reg) in io.results.iter().enumerate().rev() {
             e.out_of[reg] = Some(i as u32);
         }
     }
     let mut k = 0;
+    let mut writer = Vec::new();
     while k < plan.ops.len() {
-        let fused = fused::fuse_from(plan, k, FUSED_MIN, UNROLL_BY, n_regs);
+        let fused = match plan.ops[k] {
+            Op::Range(i) if plan.ranges[i as usize].n >= FUSED_MIN => {
+                writer.resize(n_regs, u64::MAX);
+                fused::fuse_from(plan, k, FUSED_MIN, UNROLL_BY, &mut writer)
+            }
+            _ => None,
+        };
         if let Some((f, n)) = fused.filter(|(f, _)| e.fusable(f)) {
             e.fused_loop(&f);
             k += n;
@@ -340,6 +340,31 @@ impl Emitter<'_> {
             }),
         );
         value
+    }
+
+    /// Keep the results in `out` where the plan writes them, if few of them are
+    /// written elsewhere or not at all (params, states, a register holding two
+    /// results): those are copied at the end, an instruction pair each, and a
+    /// Jacobian of 40 000 constant entries took 93 ms to compile that way.
+    fn home_results(&mut self, plan: &Plan, io: &Io) -> bool {
+        let written = written(plan, self.n_regs);
+        for (i, &reg) in io.results.iter().enumerate() {
+            if self.home[reg] == Home::Regs && written[reg] {
+                self.home[reg] = Home::Out(i as u32);
+            }
+        }
+        let copies = (io.results.iter().enumerate())
+            .filter(|&(i, &reg)| self.home[reg] != Home::Out(i as u32))
+            .count();
+        if copies <= INLINE_IO {
+            return true;
+        }
+        for &reg in io.results {
+            if matches!(self.home[reg], Home::Out(_)) {
+                self.home[reg] = Home::Regs;
+            }
+        }
+        false
     }
 
     /// Register `i`'s value from memory, at its home.

@@ -115,14 +115,17 @@ impl Fused {
 const MAX_MEMBERS: usize = 24;
 
 /// The fused loop starting at `plan.ops[from]`, with the number of ops it covers, when
-/// one of at least two ranges is worth it. `min_trip` is the least number of
+/// one of at least two ranges is worth it. `min_len` is the least number of
 /// iterations the loop must run, `lag_limit` the longest lag [`Fused::feeds`] records.
+/// `writer` is scratch space of one entry per register, all `u64::MAX` (and left so),
+/// kept by the caller for the whole plan: allocated here, it cost a buffer's worth
+/// of writes per range.
 pub(super) fn fuse_from(
     plan: &Plan,
     from: usize,
     min_len: u32,
     lag_limit: u32,
-    n_regs: usize,
+    writer: &mut [u64],
 ) -> Option<(Fused, usize)> {
     let first = match plan.ops[from] {
         Op::Range(i) => plan.ranges[i as usize],
@@ -147,14 +150,13 @@ pub(super) fn fuse_from(
     while matches!(members.last(), Some(Member::One(_))) {
         members.pop();
     }
-    let mut writer = vec![u64::MAX; n_regs];
     while members
         .iter()
         .filter(|m| matches!(m, Member::Range(_)))
         .count()
         >= 2
     {
-        if let Some(fused) = schedule(&members, min_len, lag_limit, &mut writer) {
+        if let Some(fused) = schedule(&members, min_len, lag_limit, writer) {
             let n = fused.members.len();
             return Some((fused, n));
         }
@@ -334,7 +336,7 @@ fn feeds(
 
 #[cfg(test)]
 mod tests {
-    use super::{Member, fuse_from};
+    use super::{Fused, Member, fuse_from};
     use crate::interp::plan::{Kind, Lane, Op, Plan, Range};
     use crate::interp::program::Instr;
 
@@ -373,6 +375,11 @@ mod tests {
 
     const NONE: Lane = Lane { start: 0, step: 0 };
 
+    /// The fused loop from the first of `members`, over 400 registers.
+    fn fuse(members: &[Member]) -> Option<(Fused, usize)> {
+        fuse_from(&plan(members), 0, 16, 4, &mut vec![u64::MAX; 400])
+    }
+
     /// A chain's pattern: `b[j] = a[j] − a[j + 1]` reads the next cell's value, so b
     /// runs one iteration behind a, and takes a[j] from the previous iteration.
     #[test]
@@ -382,8 +389,14 @@ mod tests {
             n: N - 1,
             ..range(Kind::Sub, lane(200, 1), [lane(100, 1), lane(101, 1), NONE])
         };
-        let (f, n) =
-            fuse_from(&plan(&[Member::Range(a), Member::Range(b)]), 0, 16, 4, 400).expect("fused");
+        let (f, n) = fuse_from(
+            &plan(&[Member::Range(a), Member::Range(b)]),
+            0,
+            16,
+            4,
+            &mut vec![u64::MAX; 400],
+        )
+        .expect("fused");
         assert_eq!(n, 2);
         assert_eq!(f.delay, vec![0, 1]);
         assert_eq!((f.lo, f.hi, f.end), (1, N, N));
@@ -396,8 +409,14 @@ mod tests {
     fn a_write_over_a_value_still_to_be_read_waits_for_the_read() {
         let a = range(Kind::Copy, lane(100, 1), [lane(199, 1), NONE, NONE]);
         let b = range(Kind::Copy, lane(200, 1), [lane(10, 1), NONE, NONE]);
-        let (f, _) =
-            fuse_from(&plan(&[Member::Range(a), Member::Range(b)]), 0, 16, 4, 400).expect("fused");
+        let (f, _) = fuse_from(
+            &plan(&[Member::Range(a), Member::Range(b)]),
+            0,
+            16,
+            4,
+            &mut vec![u64::MAX; 400],
+        )
+        .expect("fused");
         assert_eq!(f.delay, vec![0, 1]);
         assert_eq!(f.feeds[0][0], None, "a reads the value before b's write");
     }
@@ -406,7 +425,16 @@ mod tests {
     fn ranges_writing_the_same_registers_are_not_fused() {
         let a = range(Kind::Copy, lane(100, 1), [lane(10, 1), NONE, NONE]);
         let b = range(Kind::Copy, lane(100, 1), [lane(60, 1), NONE, NONE]);
-        assert!(fuse_from(&plan(&[Member::Range(a), Member::Range(b)]), 0, 16, 4, 400).is_none());
+        assert!(
+            fuse_from(
+                &plan(&[Member::Range(a), Member::Range(b)]),
+                0,
+                16,
+                4,
+                &mut vec![u64::MAX; 400]
+            )
+            .is_none()
+        );
     }
 
     /// A scalar reading a's last element would fall inside the loop: it goes after it,
@@ -420,7 +448,7 @@ mod tests {
         };
         let b = range(Kind::Neg, lane(200, 1), [lane(100, 1), NONE, NONE]);
         let members = [Member::Range(a), Member::One(one), Member::Range(b)];
-        let (f, n) = fuse_from(&plan(&members), 0, 16, 4, 400).expect("fused");
+        let (f, n) = fuse(&members).expect("fused");
         assert_eq!(n, 3);
         assert!(f.delay[1] >= f.hi, "{:?} in {}..{}", f.delay, f.lo, f.hi);
         assert_eq!(f.iteration(f.delay[1]).filter(|i| *i == one).count(), 1);
