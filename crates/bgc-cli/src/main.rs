@@ -29,7 +29,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(CliError { code, message }) => {
             if let Some(message) = message {
-                eprintln!("error: {message}");
+                bgc_cli::note!("error: {message}");
             }
             ExitCode::from(code)
         }

@@ -88,10 +88,10 @@ impl Session {
         let (diags, mistake) = split_flag_mistake(&self.diags);
         render::emit_stderr(self.world.sources(), &diags);
         if let Some(mistake) = &mistake {
-            eprintln!("error: {mistake}");
+            crate::note!("error: {mistake}");
         }
         if let Some(line) = render::summary(&self.file, &diags) {
-            eprintln!("{line}");
+            crate::note!("{line}");
         }
         if has_errors(&diags) {
             Err(CliError::reported())

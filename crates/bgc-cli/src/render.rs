@@ -75,7 +75,9 @@ pub fn to_string(sources: &[Source], diags: &[Diagnostic]) -> String {
 pub fn emit_stderr(sources: &[Source], diags: &[Diagnostic]) {
     use std::io::IsTerminal;
     if !std::io::stderr().is_terminal() {
-        eprint!("{}", to_string(sources, diags));
+        // Ignored on failure, as `note!` does: a closed stderr must not fail the command.
+        let _ =
+            std::io::Write::write_all(&mut std::io::stderr(), to_string(sources, diags).as_bytes());
         return;
     }
     let files = Files::new(sources);

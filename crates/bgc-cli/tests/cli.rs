@@ -901,3 +901,28 @@ fn doc_model_documents_one_item_and_refuses_an_unknown_one() {
     );
     assert!(stdout(&unknown).is_empty());
 }
+
+#[test]
+fn a_closed_stderr_keeps_the_exit_code() {
+    // `bgc check bad.bg 2>&1 | head -1`: the reader goes away before bgc has written its
+    // diagnostics. `eprintln!` panicked on the failed write and the exit code became 101.
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "rc.bg", RC);
+    write(tmp.path(), "bad.bg", "model Bad { R r (r = 1); }\n");
+    for (args, code) in [
+        (&["check", "bad.bg"][..], 1),
+        (&["sim", "rc.bg", "-o", "rc.csv"][..], 0),
+        (&["sim", "missing.bg"][..], 2),
+    ] {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let status = Command::new(env!("CARGO_BIN_EXE_bgc"))
+            .args(args)
+            .current_dir(tmp.path())
+            .env_remove("BGC_PATH")
+            .stderr(writer)
+            .status()
+            .unwrap();
+        assert_eq!(status.code(), Some(code), "bgc {args:?}");
+    }
+}

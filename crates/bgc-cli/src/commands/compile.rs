@@ -92,7 +92,7 @@ fn write_crate(dir: &Path, krate: &codegen::Crate) -> Result<(), CliError> {
         write_atomically(&path, |w| w.write_all(text.as_bytes()))
             .map_err(|e| CliError::io(&format!("`{}`", path.display()), e))?;
     }
-    eprintln!("wrote {} files to {}", krate.files.len(), dir.display());
+    crate::note!("wrote {} files to {}", krate.files.len(), dir.display());
     Ok(())
 }
 

@@ -45,12 +45,16 @@ pub fn run(args: &FreqArgs) -> Result<(), CliError> {
     let (system, linear) = linearized(args)?;
     let grid = log_grid(args.from, args.to, args.points);
     let response = linear.response(&grid);
-    eprint!("{}", describe_poles(&linear.poles()));
+    // Ignored on failure, as `note!` does: a closed stderr must not fail the command.
+    let _ = std::io::Write::write_all(
+        &mut std::io::stderr(),
+        describe_poles(&linear.poles()).as_bytes(),
+    );
     write_text(args.out.as_deref(), &csv(&response))?;
     if let Some(path) = plot_to {
         let title = format!("{}: {} → {}", system.name, args.input, args.output);
         plot::plot(&path, &title, &bode_panels(&response)).map_err(|e| CliError::plot(&path, e))?;
-        eprintln!("plot written to {}", path.display());
+        crate::note!("plot written to {}", path.display());
     }
     Ok(())
 }

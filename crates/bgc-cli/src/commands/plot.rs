@@ -100,7 +100,7 @@ pub fn run(args: &PlotArgs) -> Result<(), CliError> {
     };
     let panels = panels(&tables, &names, args)?;
     plot::plot(&args.out, &args.title, &panels).map_err(|e| CliError::plot(&args.out, e))?;
-    eprintln!("plot written to {}", args.out.display());
+    crate::note!("plot written to {}", args.out.display());
     Ok(())
 }
 

@@ -53,11 +53,11 @@ pub fn run(args: &SimArgs) -> Result<(), CliError> {
             &plot::time_panels(&table.columns, &table.rows),
         )
         .map_err(|e| CliError::plot(&path, e))?;
-        eprintln!("plot written to {}", path.display());
+        crate::note!("plot written to {}", path.display());
     }
-    eprintln!("{summary_line}");
+    crate::note!("{summary_line}");
     if let Some(t) = table.stiff_at {
-        eprintln!("{}", run::stiffness_warning(t));
+        crate::note!("{}", run::stiffness_warning(t));
     }
     finish(&table, args.out.as_deref())
 }

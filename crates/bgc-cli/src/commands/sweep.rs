@@ -66,12 +66,12 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             &panels(&args.params, &names, &grid, &results),
         )
         .map_err(|e| CliError::plot(&path, e))?;
-        eprintln!("plot written to {}", path.display());
+        crate::note!("plot written to {}", path.display());
     }
     let failed = results.iter().filter(|m| m.failure.is_some()).count();
-    eprintln!("{} runs, {failed} failed", results.len());
+    crate::note!("{} runs, {failed} failed", results.len());
     if let Some(line) = stiffness_warning(&grid, &results) {
-        eprintln!("{line}");
+        crate::note!("{line}");
     }
     if failed > 0 {
         return Err(CliError::sim(format!(
