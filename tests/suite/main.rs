@@ -1,6 +1,7 @@
 //! One integration binary for every data-driven test (faster to build, runs in parallel).
 
 mod blind_models;
+mod blind_surface;
 mod closed_form;
 mod determinism;
 mod engines;

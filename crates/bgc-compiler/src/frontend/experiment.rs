@@ -3,8 +3,9 @@
 
 use std::collections::HashMap;
 
-use bgc_parser::Diagnostic;
 use bgc_parser::ast::{Setting, SettingValue};
+use bgc_parser::{Diagnostic, Span};
+use bgc_runtime::SolverKind;
 
 use super::codes;
 use super::exprs::{Ctx, Limit};
@@ -30,6 +31,7 @@ impl<'a> Flattener<'a> {
         };
         let values = param_values(&self.graph);
         let mut seen: HashMap<&str, &Setting> = HashMap::new();
+        let mut times = Times::default();
         for setting in settings {
             let name = setting.name.name.as_str();
             // `tolerance` is another spelling of `rtol`.
@@ -60,7 +62,21 @@ impl<'a> Flattener<'a> {
             }
             seen.insert(key, setting);
             match (&setting.value, name) {
-                (SettingValue::Str { value, .. }, "solver") => {
+                (SettingValue::Str { value, span }, "solver") => {
+                    // Checked here, not only when a run starts: a misspelt solver is a
+                    // mistake in the model, so `bgc check` reports it with its span.
+                    if SolverKind::parse(value).is_none() {
+                        self.diags.push(
+                            Diagnostic::error(
+                                codes::INVALID_SETTING,
+                                *span,
+                                format!("unknown solver `{value}`"),
+                            )
+                            .with_hint(
+                                "use \"dopri5\", \"rosenbrock23\", \"radau5\" (or \"bdf\"), \"rk4\" or \"auto\"",
+                            ),
+                        );
+                    }
                     self.graph.experiment.solver = Some(value.clone())
                 }
                 (SettingValue::Expr(_), "solver") => self.diags.push(
@@ -94,6 +110,9 @@ impl<'a> Flattener<'a> {
                     // overrides, as derived params are. One that reads anything but
                     // constants and params has been reported above.
                     let value = eval_const(&lowered, &values).map(|_| lowered);
+                    if let Some(lowered) = &value {
+                        self.check_constant_setting(key, expr.span, lowered, &mut times);
+                    }
                     let slot = match key {
                         "start" => &mut self.graph.experiment.start,
                         "stop" => &mut self.graph.experiment.stop,
@@ -106,5 +125,66 @@ impl<'a> Flattener<'a> {
                 }
             }
         }
+        // The runtime starts at 0 when no start is given.
+        if let (Some((stop, span)), Some(start)) = (times.stop, times.start.unwrap_or(Some(0.0))) {
+            if stop.is_nan() || stop <= start {
+                self.diags.push(
+                    Diagnostic::error(
+                        codes::INVALID_SETTING,
+                        span,
+                        format!("the stop time ({stop}) must be after the start time ({start})"),
+                    )
+                    .with_hint("e.g. `stop = 10 [s];`"),
+                );
+            }
+        }
     }
+
+    /// A setting that reads no param has the same value in every run, so a value no
+    /// run can use (a zero interval, a negative tolerance) is reported here, with its
+    /// span, rather than as a usage error when `bgc sim` starts. One that reads params
+    /// is checked per run, after the `--param` overrides.
+    fn check_constant_setting(
+        &mut self,
+        key: &str,
+        span: Span,
+        lowered: &crate::graph::Expr,
+        times: &mut Times,
+    ) {
+        // With no param values, only an expression that reads none evaluates.
+        let constant = eval_const(lowered, &[]);
+        if key == "start" {
+            // A start that reads params is unknown here: the stop is not compared.
+            times.start = Some(constant);
+            return;
+        }
+        let Some(v) = constant else {
+            return;
+        };
+        let what = match key {
+            "stop" => {
+                times.stop = Some((v, span));
+                return;
+            }
+            "interval" => "the output interval",
+            "rtol" => "the relative tolerance",
+            "atol" => "the absolute tolerance",
+            _ => "the maximum step",
+        };
+        if !(v.is_finite() && v > 0.0) {
+            self.diags.push(Diagnostic::error(
+                codes::INVALID_SETTING,
+                span,
+                format!("{what} must be positive, got {v}"),
+            ));
+        }
+    }
+}
+
+/// The start and stop times as far as they read no params: `start` is `None` when not
+/// given, `Some(None)` when it reads a param; the stop comes with its span.
+#[derive(Default)]
+struct Times {
+    start: Option<Option<f64>>,
+    stop: Option<(f64, Span)>,
 }
