@@ -30,3 +30,14 @@ fn experiment_settings_no_run_can_use_are_model_errors_at_their_spans() {
     }
     assert!(text.contains("(4 errors)"), "{text}");
 }
+
+#[test]
+fn a_function_naming_one_parameter_twice_is_an_error() {
+    // `fn f(x, x) = x` read one of the two and silently dropped the other argument.
+    let text = checked("repeated_fn_param.bg");
+    assert!(
+        text.contains("error[R017]: function `f` names its parameter `x` twice"),
+        "{text}"
+    );
+    assert!(text.contains("repeated_fn_param.bg:2:9"), "{text}");
+}

@@ -170,6 +170,9 @@ impl Loader<'_> {
                 self.diags.push(diag);
                 continue;
             }
+            if let Item::Fn(def) = item {
+                self.diags.extend(repeated_fn_params(def));
+            }
             items.insert(name.name.to_string(), (item_ref, name.span));
         }
     }
@@ -328,6 +331,29 @@ fn builtin_clash(item: &Item) -> Option<Diagnostic> {
         )
         .with_hint(format!("{hint}{}`", name.name)),
     )
+}
+
+/// An error for each parameter of `def` that repeats an earlier one: the body could
+/// read only one of them, so `fn f(x, x) = x` would silently drop an argument.
+fn repeated_fn_params(def: &ast::FnDef) -> Vec<Diagnostic> {
+    let mut diags = Vec::new();
+    for (i, param) in def.params.iter().enumerate() {
+        if let Some(first) = def.params[..i].iter().find(|p| p.name == param.name) {
+            diags.push(
+                Diagnostic::error(
+                    codes::DUPLICATE_ARGUMENT,
+                    param.span,
+                    format!(
+                        "function `{}` names its parameter `{}` twice",
+                        def.name.name, param.name
+                    ),
+                )
+                .with_secondary(first.span, "first named here")
+                .with_hint("give each parameter its own name"),
+            );
+        }
+    }
+    diags
 }
 
 fn item_ref_is_local(item_ref: ItemRef, module: usize) -> bool {
