@@ -332,11 +332,12 @@ impl<'a> Flattener<'a> {
 
     fn push_arity(&mut self, func: &ast::Ident, expected: usize, given: usize) {
         let plural = if expected == 1 { "" } else { "s" };
+        let verb = if given == 1 { "was" } else { "were" };
         self.diags.push(Diagnostic::error(
             codes::FUNCTION_ARITY,
             func.span,
             format!(
-                "`{}` takes {expected} argument{plural}, but {given} were given",
+                "`{}` takes {expected} argument{plural}, but {given} {verb} given",
                 func.name
             ),
         ));
