@@ -2,13 +2,38 @@
 //! §7 outputs, §10 the stdlib) probed as an unseen user would: small new models under
 //! `tests/data/blind_surface/`, each value derived by hand in the test beside it.
 
+use std::f64::consts::{LN_2, PI};
+
+use bgc_cli::args::SolverArgs;
 use bgc_tests::compile::check_file;
+
+use crate::closed_form::{build_model, column, simulate};
 
 const DIR: &str = "data/blind_surface";
 
 /// `bgc check` on a file of this folder: the rendered diagnostics and summary.
 fn checked(name: &str) -> String {
     check_file(&std::path::Path::new(DIR).join(name)).rendered
+}
+
+/// One run of a file of this folder with its own experiment; each output's column.
+fn run(name: &str) -> (Vec<f64>, impl Fn(&str) -> Vec<f64>) {
+    let system = build_model(&format!("tests/{DIR}/{name}"));
+    let trace = simulate(&system, &[], &SolverArgs::default());
+    let t = trace.t.clone();
+    (t, move |output: &str| column(&trace, &system, output))
+}
+
+/// The value of output `name` in the last row, for models whose outputs are constant.
+fn last(columns: &impl Fn(&str) -> Vec<f64>, name: &str) -> f64 {
+    *columns(name).last().unwrap()
+}
+
+fn assert_close(what: &str, got: f64, want: f64, tol: f64) {
+    assert!(
+        (got - want).abs() <= tol,
+        "{what}: got {got}, want {want} (±{tol})"
+    );
 }
 
 #[test]
@@ -40,4 +65,239 @@ fn a_function_naming_one_parameter_twice_is_an_error() {
         "{text}"
     );
     assert!(text.contains("repeated_fn_param.bg:2:9"), "{text}");
+}
+
+#[test]
+fn every_builtin_function_and_operator_precedence_by_hand() {
+    let (_, columns) = run("functions.bg");
+    let expected = [
+        ("atan2_q1", PI / 4.0),
+        ("atan2_q2", 3.0 * PI / 4.0),
+        ("atan2_q3", -3.0 * PI / 4.0),
+        ("atan2_q4", -PI / 4.0),
+        ("atan2_neg_x_axis", PI),
+        ("atan2_pos_y_axis", PI / 2.0),
+        ("sign_zero", 0.0),
+        ("sign_neg", -1.0),
+        ("sign_pos", 1.0),
+        ("min_", -2.0),
+        ("max_", 3.0),
+        ("hypot_", 5.0),
+        ("log10_", 3.0),
+        ("log_exp", 2.0),
+        ("floor_neg", -3.0),
+        ("ceil_neg", -2.0),
+        ("floor_pos", 2.0),
+        ("ceil_pos", 3.0),
+        ("abs_", 4.5),
+        ("sqrt_", 4.0),
+        ("sin_", 1.0),
+        ("cos_", -1.0),
+        ("tan_", 0.0),
+        ("asin_", PI / 2.0),
+        ("acos_", PI),
+        ("atan_", PI / 4.0),
+        ("sinh_", 0.0),
+        ("cosh_", 1.0),
+        ("tanh_", 0.0),
+        // Unary minus binds looser than `^`; `^` is right-associative.
+        ("neg_square", -4.0),
+        ("right_assoc_power", 512.0),
+        ("paren_square", 4.0),
+        ("neg_exponent", 0.5),
+        ("neg_neg_exponent", -0.25),
+        ("left_assoc_sub", 5.0),
+        ("left_assoc_div", 2.0),
+        ("power_before_mul", 18.0),
+        ("nested_if", 20.0),
+        ("else_if", 2.0),
+        ("and_not", 1.0),
+        ("or_ge", 1.0),
+        // `and` binds tighter than `or`, `not` tighter than `and`.
+        ("and_before_or", 1.0),
+        ("not_before_and", 0.0),
+        // h(1, 2) = g(1)·g(2) = 3·5.
+        ("fn_calls_fn", 15.0),
+    ];
+    for (name, want) in expected {
+        assert_close(name, last(&columns, name), want, 1e-15);
+    }
+}
+
+#[test]
+fn every_unit_name_and_prefix_converts_to_si() {
+    let (_, columns) = run("units.bg");
+    let expected = [
+        ("kn_per_m", 1e3),
+        ("kg_m2", 1.0),
+        ("mm2", 1e-6),
+        ("bar_", 1e5),
+        ("deg_", PI),
+        ("rpm_", 2.0 * PI),
+        ("litre", 1e-3),
+        ("minute", 60.0),
+        ("hour", 3600.0),
+        ("milliohm", 1e-3),
+        ("microfarad", 1e-6),
+        ("gigapascal", 1e9),
+        ("gram", 1e-3),
+        ("candela", 1.0),
+        ("mole", 1.0),
+        ("accel", 1.0),
+        ("damping", 1.0),
+        ("per_second", 1.0),
+        ("centimetre", 1e-2),
+        ("nanofarad", 1e-9),
+        ("megahertz", 1e6),
+        ("kilojoule", 1e3),
+        ("milliamp", 1e-3),
+        ("kelvin", 1.0),
+        ("kilowatt", 1e3),
+        ("millihenry", 1e-3),
+        ("microcoulomb", 1e-6),
+        ("milligram", 1e-6),
+        ("km_per_h", 10.0),
+        ("ml_per_min", 1e-6),
+        ("per_mm", 1e3),
+        ("kilovolt", 1e3),
+        ("kiloohm", 1e3),
+        ("megapascal", 1e6),
+        ("cm3", 1e-6),
+        ("deg_per_s", PI / 180.0),
+        ("newton_metre", 1.0),
+        ("watt_per_volt", 1.0),
+        ("hertz", 1.0),
+        ("radian", 1.0),
+        ("ampere", 1.0),
+        ("joule", 1.0),
+        ("pascal", 1.0),
+    ];
+    for (name, want) in expected {
+        assert_close(name, last(&columns, name), want, 1e-12 * want.abs());
+    }
+}
+
+#[test]
+fn road_profiles_follow_their_formulas() {
+    // bump: h·sin(π v/l (t − t0)) on [t0, t0 + l/v], its derivative π h v/l cos(…);
+    // sine: a sin(w t), a w cos(w t).
+    let (t, columns) = run("road_profiles.bg");
+    let (b, bv, sn, sv) = (columns("b"), columns("bv"), columns("sn"), columns("sv"));
+    let (h, l, v, t0, a, w) = (0.1, 2.0, 4.0, 0.5, 0.2, 3.0);
+    for i in 0..t.len() {
+        let s = t[i];
+        // The rows at the bump's ends are left out: a row at an event instant holds
+        // the value before the switch.
+        if (s - t0).abs() < 1e-12 || (s - (t0 + l / v)).abs() < 1e-12 {
+            continue;
+        }
+        let on = s > t0 && s < t0 + l / v;
+        let phase = PI * v / l * (s - t0);
+        let (want_b, want_bv) = if on {
+            (h * phase.sin(), PI * h * v / l * phase.cos())
+        } else {
+            (0.0, 0.0)
+        };
+        assert_close(&format!("bump({s})"), b[i], want_b, 1e-14);
+        assert_close(&format!("bump_velocity({s})"), bv[i], want_bv, 1e-14);
+        assert_close(&format!("sine({s})"), sn[i], a * (w * s).sin(), 1e-14);
+        assert_close(
+            &format!("sine_velocity({s})"),
+            sv[i],
+            a * w * (w * s).cos(),
+            1e-14,
+        );
+    }
+    assert_eq!(t.len(), 13, "rows every 0.125 s over [0, 1.5]");
+}
+
+#[test]
+fn a_state_relation_switches_at_the_closed_form_crossing() {
+    // q = 1 − e^{−t} crosses 0.5 at ln 2: clock.q = t − ln 2 after it, for both the
+    // event and the `noevent` spelling; only the first is an event.
+    let system = build_model(&format!("tests/{DIR}/state_event.bg"));
+    let trace = simulate(&system, &[], &SolverArgs::default());
+    let (since, quiet) = (
+        column(&trace, &system, "since"),
+        column(&trace, &system, "since_noevent"),
+    );
+    for (i, &s) in trace.t.iter().enumerate() {
+        let want = (s - LN_2).max(0.0);
+        assert_close(&format!("since({s})"), since[i], want, 1e-9);
+        assert_close(&format!("since_noevent({s})"), quiet[i], want, 1e-8);
+    }
+    assert_eq!(trace.events.len(), 1, "noevent(...) made an event");
+    let at = trace.events[0].t;
+    assert_close("the crossing", at, LN_2, 1e-9);
+}
+
+#[test]
+fn relations_of_time_alone_switch_at_their_instants() {
+    // t² > 0.09 at 0.3; sin t > 0.5 on (π/6, 5π/6); t > 2·t0 + 0.1 at 0.6.
+    let (t, columns) = run("time_events.bg");
+    let (square, wave, late) = (
+        columns("since_square"),
+        columns("since_wave"),
+        columns("since_late"),
+    );
+    let on = |s: f64, from: f64, to: f64| (s.min(to) - from).max(0.0);
+    for i in 0..t.len() {
+        let s = t[i];
+        assert_close(&format!("square({s})"), square[i], on(s, 0.3, 9.0), 1e-12);
+        assert_close(
+            &format!("wave({s})"),
+            wave[i],
+            on(s, PI / 6.0, 5.0 * PI / 6.0),
+            3e-12,
+        );
+        assert_close(&format!("late({s})"), late[i], on(s, 0.6, 9.0), 1e-12);
+    }
+}
+
+#[test]
+fn stdlib_struts_tyre_and_mass_as_tabled() {
+    let (t, columns) = run("stdlib_items.bg");
+    let c = |name: &str| columns(name);
+    let (c_max, c_min) = (3394.0, 339.4);
+    for (i, &s) in t.iter().enumerate() {
+        let at = |name: &str| format!("{name}({s})");
+        // Strut: bottom rises at 1 m/s, top still: travel = t, rate = 1.
+        assert_close(&at("travel"), c("travel")[i], s, 1e-9);
+        assert_close(&at("rate"), c("rate")[i], 1.0, 1e-12);
+        assert_close(&at("force"), c("force")[i], 100.0 * s + 7.0, 1e-7);
+        assert_close(&at("damper_force"), c("damper_force")[i], 7.0, 1e-9);
+        // RSStrut: travel sin t, rate cos t: c_max only when sin t cos t < 0.
+        let rs = if s.sin() * s.cos() < 0.0 {
+            c_max
+        } else {
+            c_min
+        };
+        assert_close(&at("rs_damping"), c("rs_damping")[i], rs, 1e-9);
+        assert_close(
+            &at("rs_damper_force"),
+            c("rs_damper_force")[i],
+            rs * s.cos(),
+            1e-6,
+        );
+        // SkyhookStrut: v_body = 0.5 − t against rate cos t.
+        let sky = if (0.5 - s) * s.cos() < 0.0 {
+            c_max
+        } else {
+            c_min
+        };
+        assert_close(&at("sky_damping"), c("sky_damping")[i], sky, 1e-9);
+        assert_close(
+            &at("sky_damper_force"),
+            c("sky_damper_force")[i],
+            sky * s.cos(),
+            1e-6,
+        );
+        // Tyre: default k = 200 kN/m, c = 0.
+        assert_close(&at("tyre_deflection"), c("tyre_deflection")[i], s, 1e-9);
+        assert_close(&at("tyre_force"), c("tyre_force")[i], 2e5 * s, 1e-4);
+        // Mass: default m = 20 kg, v0 = 1, under 10 N.
+        assert_close(&at("v"), c("v")[i], 1.0 + s / 2.0, 1e-9);
+        assert_close(&at("x"), c("x")[i], s + s * s / 4.0, 1e-9);
+    }
+    assert_eq!(t, [0.0, 1.0, 2.0]);
 }
