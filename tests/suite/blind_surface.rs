@@ -4,8 +4,10 @@
 
 use std::f64::consts::{LN_2, PI};
 
-use bgc_cli::args::SolverArgs;
+use bgc_cli::args::{Cli, Command, SolverArgs};
+use bgc_cli::commands::sim;
 use bgc_tests::compile::check_file;
+use clap::Parser;
 
 use crate::closed_form::{build_model, column, simulate};
 
@@ -300,4 +302,59 @@ fn stdlib_struts_tyre_and_mass_as_tabled() {
         assert_close(&at("x"), c("x")[i], s + s * s / 4.0, 1e-9);
     }
     assert_eq!(t, [0.0, 1.0, 2.0]);
+}
+
+/// `bgc sim FILE ARGS… -o OUT.csv` through the CLI's own parser: the exit code, the
+/// error message and the CSV.
+fn sim_cli(name: &str, args: &[&str]) -> (u8, String, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    let file = format!("{DIR}/{name}");
+    let mut argv = vec!["bgc", "sim", file.as_str()];
+    argv.extend(args);
+    argv.extend(["-o", out.to_str().unwrap()]);
+    let cli = match Cli::try_parse_from(&argv) {
+        Ok(cli) => cli,
+        Err(err) => return (2, err.to_string(), String::new()),
+    };
+    let Command::Sim(args) = cli.command else {
+        unreachable!("a sim command line")
+    };
+    let (code, message) = match sim::run(&args) {
+        Ok(()) => (0, String::new()),
+        Err(err) => (err.code, err.message.unwrap_or_default()),
+    };
+    (
+        code,
+        message,
+        std::fs::read_to_string(&out).unwrap_or_default(),
+    )
+}
+
+#[test]
+fn numeric_flags_take_negative_numbers() {
+    // The run starts at t = −2; `--t-end -1` stops it halfway. clap took `-1` for a flag
+    // and refused the command line ("unexpected argument '-1' found").
+    let (code, message, csv) = sim_cli("negative_start.bg", &["--t-end", "-1"]);
+    assert_eq!(code, 0, "{message}");
+    let rows: Vec<(f64, f64)> = csv
+        .lines()
+        .skip(1)
+        .map(|row| {
+            let (t, q) = row.split_once(',').unwrap();
+            (t.parse().unwrap(), q.parse().unwrap())
+        })
+        .collect();
+    assert_eq!(rows.len(), 3, "{csv}");
+    for (i, &(t, q)) in rows.iter().enumerate() {
+        assert_eq!(t, -2.0 + 0.5 * i as f64);
+        assert_close(&format!("q({t})"), q, t + 2.0, 1e-12);
+    }
+    // A negative tolerance reaches the check that names it.
+    let (code, message, _) = sim_cli("negative_start.bg", &["--rtol", "-1"]);
+    assert_eq!(code, 2);
+    assert!(
+        message.contains("the relative tolerance must be positive, got -1"),
+        "{message}"
+    );
 }

@@ -87,27 +87,30 @@ pub struct CompileArgs {
 }
 
 /// Solver settings; each overrides the model's `experiment`.
+// The numeric flags here and in `FreqArgs` take negative numbers (`--t-end -1`): a run
+// may start before t = 0, and a negative tolerance is better refused by the check that
+// names it than by clap as "unexpected argument '-1'".
 #[derive(Clone, Debug, Default, Args)]
 pub struct SolverArgs {
     /// End time [s].
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub t_end: Option<f64>,
     /// Output interval [s]; without one, every accepted step is recorded.
-    #[arg(long, value_name = "DT")]
+    #[arg(long, value_name = "DT", allow_negative_numbers = true)]
     pub interval: Option<f64>,
     /// dopri5, rosenbrock23, radau5 (also `bdf`), rk4, auto.
     #[arg(long, value_name = "S")]
     pub solver: Option<String>,
-    #[arg(long, value_name = "R")]
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
     pub rtol: Option<f64>,
-    #[arg(long, value_name = "A")]
+    #[arg(long, value_name = "A", allow_negative_numbers = true)]
     pub atol: Option<f64>,
-    #[arg(long, value_name = "H")]
+    #[arg(long, value_name = "H", allow_negative_numbers = true)]
     pub max_step: Option<f64>,
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub max_steps: Option<u64>,
     /// Wall-clock limit per run [s].
-    #[arg(long, value_name = "SECS")]
+    #[arg(long, value_name = "SECS", allow_negative_numbers = true)]
     pub timeout: Option<f64>,
 }
 
@@ -152,13 +155,28 @@ pub struct FreqArgs {
     #[arg(long, value_name = "NAME")]
     pub output: String,
     /// Lowest frequency [rad/s].
-    #[arg(long, value_name = "W0", default_value_t = 0.1)]
+    #[arg(
+        long,
+        value_name = "W0",
+        default_value_t = 0.1,
+        allow_negative_numbers = true
+    )]
     pub from: f64,
     /// Highest frequency [rad/s].
-    #[arg(long, value_name = "W1", default_value_t = 1000.0)]
+    #[arg(
+        long,
+        value_name = "W1",
+        default_value_t = 1000.0,
+        allow_negative_numbers = true
+    )]
     pub to: f64,
     /// Number of log-spaced frequencies.
-    #[arg(long, value_name = "N", default_value_t = 200)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 200,
+        allow_negative_numbers = true
+    )]
     pub points: usize,
     #[arg(long = "param", value_name = "N=V", value_parser = parse_override)]
     pub params: Vec<(String, f64)>,
