@@ -358,3 +358,36 @@ fn numeric_flags_take_negative_numbers() {
         "{message}"
     );
 }
+
+#[test]
+fn outputs_follow_the_sliding_motion() {
+    // While sliding, an output of one side alone contradicted the states: a stuck block
+    // showed the full Coulomb force and a net force of −0.3 N at constant velocity.
+    let (t, columns) = run("stuck_block.bg");
+    let (v, friction, net) = (
+        columns("v"),
+        columns("friction_force"),
+        columns("net_force"),
+    );
+    let stop = 10.0 / 3.0;
+    for (i, &s) in t.iter().enumerate() {
+        let (want_v, want_friction, want_net) = if s < stop {
+            (1.0 - 0.3 * s, 0.5, -0.3)
+        } else {
+            (0.0, 0.2, 0.0)
+        };
+        assert_close(&format!("v({s})"), v[i], want_v, 1e-8);
+        assert_close(&format!("friction({s})"), friction[i], want_friction, 1e-8);
+        assert_close(&format!("net({s})"), net[i], want_net, 1e-8);
+    }
+    let (t, columns) = run("relay_slide.bg");
+    let (q, flow) = (columns("q"), columns("flow"));
+    for (i, &s) in t.iter().enumerate() {
+        let (want_q, want_flow) = if s < 1.0 { (1.0 - s, -1.0) } else { (0.0, 0.0) };
+        assert_close(&format!("q({s})"), q[i], want_q, 1e-8);
+        // The row at t = 1 itself holds the value before the switch.
+        if s != 1.0 {
+            assert_close(&format!("flow({s})"), flow[i], want_flow, 1e-8);
+        }
+    }
+}

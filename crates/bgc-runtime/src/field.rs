@@ -20,6 +20,8 @@ pub(crate) struct Model<'s, S: System + ?Sized> {
     pub rhs_evals: u64,
     pub jacobian_evals: u64,
     pub scratch: sliding::Scratch,
+    /// The outputs of the side g < 0 while sliding (`outputs`).
+    y_neg: Vec<f64>,
 }
 
 /// Number of virtual guards appended to the model's own (the sliding exits α, 1 − α).
@@ -28,12 +30,51 @@ pub(crate) const VIRTUAL_GUARDS: usize = 2;
 impl<'s, S: System + ?Sized> Model<'s, S> {
     pub fn new(sys: &'s mut S) -> Model<'s, S> {
         let scratch = sliding::Scratch::new(sys.n_states(), sys.n_roots());
+        let y_neg = vec![0.0; sys.n_outputs()];
         Model {
             sys,
             sliding: None,
             rhs_evals: 0,
             jacobian_evals: 0,
             scratch,
+            y_neg,
+        }
+    }
+
+    /// The outputs at (t, x). While sliding, the motion follows α f⁺ + (1 − α) f⁻, so
+    /// the outputs are combined with the same weights: one side's alone would show, say,
+    /// a stuck body's full Coulomb force and a net force that its constant velocity
+    /// contradicts. An output equal on both sides is kept as it is, to the bit.
+    pub fn outputs(&mut self, t: f64, x: &[f64], y: &mut [f64]) {
+        let Some(slide) = self.sliding else {
+            self.sys.outputs(t, x, y);
+            return;
+        };
+        let mut f_pos = std::mem::take(&mut self.scratch.f);
+        let mut f_neg = std::mem::take(&mut self.scratch.f_neg);
+        let (rate_pos, rate_neg) = sliding::side_rates(
+            self.sys,
+            slide,
+            t,
+            x,
+            &mut f_pos,
+            &mut f_neg,
+            &mut self.scratch,
+        );
+        self.scratch.f = f_pos;
+        self.scratch.f_neg = f_neg;
+        self.rhs_evals += 2;
+        let alpha = sliding::alpha(rate_pos, rate_neg);
+        let saved = self.sys.mode(slide.root);
+        self.sys.set_mode(slide.root, slide.positive_mode);
+        self.sys.outputs(t, x, y);
+        self.sys.set_mode(slide.root, !slide.positive_mode);
+        self.sys.outputs(t, x, &mut self.y_neg);
+        self.sys.set_mode(slide.root, saved);
+        for (pos, &neg) in y.iter_mut().zip(&self.y_neg) {
+            if *pos != neg {
+                *pos = alpha * *pos + (1.0 - alpha) * neg;
+            }
         }
     }
 

@@ -2,6 +2,7 @@
 //! `t_end`) read off the dense output, or every accepted step and event instant.
 
 use crate::error::SimError;
+use crate::field::Model;
 use crate::solver::{Dense, StepDense};
 use crate::system::System;
 use crate::trace::Trace;
@@ -52,7 +53,7 @@ impl Recorder {
 
     pub fn push<S: System + ?Sized>(
         &mut self,
-        sys: &mut S,
+        sys: &mut Model<'_, S>,
         trace: &mut Trace,
         t: f64,
         x: &[f64],
@@ -72,7 +73,7 @@ impl Recorder {
     /// The row at t0.
     pub fn start<S: System + ?Sized>(
         &mut self,
-        sys: &mut S,
+        sys: &mut Model<'_, S>,
         trace: &mut Trace,
         x: &[f64],
     ) -> Result<(), SimError> {
@@ -92,7 +93,7 @@ impl Recorder {
     /// Rows for the (possibly cut) step [.., t_hi], whose state at `t_hi` is `x_hi`.
     pub fn step<S: System + ?Sized>(
         &mut self,
-        sys: &mut S,
+        sys: &mut Model<'_, S>,
         trace: &mut Trace,
         dense: &StepDense,
         t_hi: f64,
@@ -124,7 +125,7 @@ impl Recorder {
     /// Rows up to `t`, reached by a step too short to integrate: the state is `x`.
     pub fn snap<S: System + ?Sized>(
         &mut self,
-        sys: &mut S,
+        sys: &mut Model<'_, S>,
         trace: &mut Trace,
         t: f64,
         x: &[f64],
@@ -145,7 +146,7 @@ impl Recorder {
     /// A row at an event instant (after the switch); only without an output grid.
     pub fn instant<S: System + ?Sized>(
         &mut self,
-        sys: &mut S,
+        sys: &mut Model<'_, S>,
         trace: &mut Trace,
         t: f64,
         x: &[f64],

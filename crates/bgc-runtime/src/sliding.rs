@@ -20,7 +20,7 @@ pub(crate) struct Slide {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Scratch {
     g: Vec<f64>,
-    f_neg: Vec<f64>,
+    pub f_neg: Vec<f64>,
     pub f: Vec<f64>,
     moved: Vec<f64>,
 }

@@ -161,7 +161,7 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             });
         }
         self.model.sys.init_modes(t0, &self.x);
-        self.recorder.start(self.model.sys, trace, &self.x)?;
+        self.recorder.start(&mut self.model, trace, &self.x)?;
         if t_end.partial_cmp(&t0) != Some(std::cmp::Ordering::Greater) {
             return Ok(());
         }
@@ -243,7 +243,8 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
     /// Move to `target` (a hair away) without a step, then fire its time event if any.
     fn snap_to(&mut self, trace: &mut Trace, target: f64) -> Result<(), SimError> {
         self.t = target;
-        self.recorder.snap(self.model.sys, trace, target, &self.x)?;
+        self.recorder
+            .snap(&mut self.model, trace, target, &self.x)?;
         if target < self.opts.t_end {
             self.time_event(trace)?;
         }
@@ -414,7 +415,7 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             let mut x_event = vec![0.0; self.x.len()];
             self.stepper.dense().eval(event.t, &mut x_event);
             self.recorder.step(
-                self.model.sys,
+                &mut self.model,
                 trace,
                 self.stepper.dense(),
                 event.t,
@@ -424,7 +425,7 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             return self.state_event(trace, event.t, x_event, &crossings);
         }
         self.recorder.step(
-            self.model.sys,
+            &mut self.model,
             trace,
             self.stepper.dense(),
             t_new,

@@ -62,7 +62,7 @@ impl<S: System + ?Sized> Run<'_, '_, S> {
         }
         self.t = t;
         self.x = x;
-        self.recorder.instant(self.model.sys, trace, t, &self.x)?;
+        self.recorder.instant(&mut self.model, trace, t, &self.x)?;
         self.restart()
     }
 
@@ -126,7 +126,7 @@ impl<S: System + ?Sized> Run<'_, '_, S> {
             self.record_event(trace, t, c.root, c.rising);
         }
         self.x = x;
-        self.recorder.instant(self.model.sys, trace, t, &self.x)?;
+        self.recorder.instant(&mut self.model, trace, t, &self.x)?;
         self.restart()
     }
 
