@@ -126,17 +126,17 @@ impl<'a> Flattener<'a> {
             }
         }
         // The runtime starts at 0 when no start is given.
-        if let (Some((stop, span)), Some(start)) = (times.stop, times.start.unwrap_or(Some(0.0))) {
-            if stop.is_nan() || stop <= start {
-                self.diags.push(
-                    Diagnostic::error(
-                        codes::INVALID_SETTING,
-                        span,
-                        format!("the stop time ({stop}) must be after the start time ({start})"),
-                    )
-                    .with_hint("e.g. `stop = 10 [s];`"),
-                );
-            }
+        if let (Some((stop, span)), Some(start)) = (times.stop, times.start.unwrap_or(Some(0.0)))
+            && (stop.is_nan() || stop <= start)
+        {
+            self.diags.push(
+                Diagnostic::error(
+                    codes::INVALID_SETTING,
+                    span,
+                    format!("the stop time ({stop}) must be after the start time ({start})"),
+                )
+                .with_hint("e.g. `stop = 10 [s];`"),
+            );
         }
     }
 
