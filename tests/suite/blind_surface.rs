@@ -391,3 +391,27 @@ fn outputs_follow_the_sliding_motion() {
         }
     }
 }
+
+#[test]
+fn radau5_steps_across_a_jump_inside_noevent() {
+    // The same crossing at ln 2 under radau5: its Newton iteration refused every step
+    // across the `noevent` jump ("failed to converge") and the run stopped at t = ln 2.
+    let system = build_model(&format!("tests/{DIR}/state_event.bg"));
+    let solver = SolverArgs {
+        solver: Some("radau5".into()),
+        ..SolverArgs::default()
+    };
+    let trace = simulate(&system, &[], &solver);
+    let (q, since, quiet) = (
+        column(&trace, &system, "q"),
+        column(&trace, &system, "since"),
+        column(&trace, &system, "since_noevent"),
+    );
+    assert_eq!(trace.t.last(), Some(&2.0));
+    for (i, &s) in trace.t.iter().enumerate() {
+        let want = (s - LN_2).max(0.0);
+        assert_close(&format!("q({s})"), q[i], 1.0 - (-s).exp(), 1e-9);
+        assert_close(&format!("since({s})"), since[i], want, 1e-8);
+        assert_close(&format!("since_noevent({s})"), quiet[i], want, 1e-8);
+    }
+}

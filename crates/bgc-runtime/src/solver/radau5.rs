@@ -104,6 +104,11 @@ impl Radau5 {
         let mut f = vec![0.0; 3 * n];
         let mut stage = vec![0.0; n];
         let mut previous_norm: Option<f64> = None;
+        // One increment larger than the one before is forgiven: a jump that the stages
+        // straddle (`noevent(q > c)`) shows only once the first update has moved a
+        // stage across it, after which the iteration converges. Refusing it rejected
+        // every step across the jump at every size, and the run stopped at the jump.
+        let mut grew = false;
         for _ in 0..MAX_NEWTON {
             for s in 0..3 {
                 for i in 0..n {
@@ -145,7 +150,12 @@ impl Radau5 {
                 Some(prev) => {
                     let rate = norm / prev;
                     if rate >= 0.99 {
-                        break;
+                        if grew {
+                            break;
+                        }
+                        grew = true;
+                        previous_norm = Some(norm);
+                        continue;
                     }
                     rate / (1.0 - rate) * norm <= 0.03
                 }
