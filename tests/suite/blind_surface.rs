@@ -6,6 +6,8 @@ use std::f64::consts::{LN_2, PI};
 
 use bgc_cli::args::{Cli, Command, SolverArgs};
 use bgc_cli::commands::sim;
+use bgc_compiler::codegen;
+use bgc_runtime::SimError;
 use bgc_tests::compile::check_file;
 use clap::Parser;
 
@@ -414,4 +416,26 @@ fn radau5_steps_across_a_jump_inside_noevent() {
         assert_close(&format!("since({s})"), since[i], want, 1e-8);
         assert_close(&format!("since_noevent({s})"), quiet[i], want, 1e-8);
     }
+}
+
+#[test]
+fn a_stiff_solvers_newton_failure_is_not_called_an_algebraic_loop() {
+    // radau5's own iteration failing was reported as "the Newton iteration of an
+    // algebraic loop failed to converge", in models without any loop.
+    let system = build_model(&format!("tests/{DIR}/state_event.bg"));
+    let message = bgc_cli::run::describe(&SimError::NewtonFailure { t: 1.0 }, &system, &[]);
+    assert!(
+        !message.contains("algebraic loop") && message.contains("stiff solver"),
+        "{message}"
+    );
+    // The generated binary words it the same.
+    let options = codegen::Options {
+        runtime: codegen::RuntimeDep::Version("0".into()),
+        crate_name: "state_event".into(),
+    };
+    let krate = codegen::emit(&system, &options);
+    assert!(
+        krate.files.iter().any(|(_, text)| text.contains(&message)),
+        "the generated crate does not say `{message}`"
+    );
 }

@@ -125,8 +125,10 @@ pub fn describe(err: &SimError, system: &ode::System, outputs: &[String]) -> Str
              t = {at} and no sliding motion exists",
             name_of(&guards, *root, "?")
         ),
+        // The implicit solver's own iteration (radau5): it said "an algebraic loop" in
+        // models that have none. A loop's Newton failure arrives as `Model`, named.
         SimError::NewtonFailure { .. } => {
-            "the Newton iteration of an algebraic loop failed to converge".into()
+            "the stiff solver's Newton iteration failed to converge, however small the step".into()
         }
         SimError::SingularMatrix { .. } => "the stiff solver's iteration matrix is singular".into(),
         SimError::MaxSteps { max_steps, .. } => {

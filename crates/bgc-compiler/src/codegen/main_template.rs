@@ -146,7 +146,8 @@ fn describe(err: &SimError) -> String {
             "event `{}` chatters: {count} events with shrinking intervals accumulate at t = {at} and no sliding motion exists",
             name(&ROOT_ORIGINS, *root)
         ),
-        SimError::NewtonFailure { .. } => "the Newton iteration of an algebraic loop failed to converge".into(),
+        // The implicit solver's own iteration: an algebraic loop's failure is `Model`.
+        SimError::NewtonFailure { .. } => "the stiff solver's Newton iteration failed to converge, however small the step".into(),
         SimError::SingularMatrix { .. } => "the stiff solver's iteration matrix is singular".into(),
         SimError::MaxSteps { max_steps, .. } => format!("maximum number of steps ({max_steps}) reached"),
         SimError::Timeout { .. } => "time limit reached".into(),
