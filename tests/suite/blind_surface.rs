@@ -439,3 +439,19 @@ fn a_stiff_solvers_newton_failure_is_not_called_an_algebraic_loop() {
         "the generated crate does not say `{message}`"
     );
 }
+
+#[test]
+fn bgc_doc_shows_the_doc_comment_of_a_port() {
+    // The comment before `port a;` was kept by the parser and dropped by `bgc doc`.
+    let mut world = bgc_compiler::MemoryWorld::new();
+    let text = std::fs::read_to_string(format!("{DIR}/documented_ports.bg")).unwrap();
+    let main = world.add_file("documented_ports.bg", &text);
+    let (items, diags) = bgc_compiler::frontend::library_items(&mut world, main);
+    assert!(diags.is_empty(), "{diags:?}");
+    let shown = bgc_cli::commands::doc::format_item(&items[0]);
+    assert_eq!(
+        shown,
+        "capsule Lever\n    A lever between two shafts.\n  port a (in)  // Driving side.\n  \
+         port b (out)\n  param n = 2  // Ratio [-].\n"
+    );
+}

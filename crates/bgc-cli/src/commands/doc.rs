@@ -47,16 +47,26 @@ pub fn format_item(item: &ItemDoc) -> String {
             let _ = writeln!(out, "    {}", line.trim_end());
         }
     }
-    if !item.ports.is_empty() {
-        let ports: Vec<String> = item
-            .ports
-            .iter()
-            .map(|p| match p.enters {
-                Some(true) => format!("{} (in)", p.name),
-                Some(false) => format!("{} (out)", p.name),
-                None => p.name.clone(),
-            })
-            .collect();
+    let ports: Vec<String> = item
+        .ports
+        .iter()
+        .map(|p| match p.enters {
+            Some(true) => format!("{} (in)", p.name),
+            Some(false) => format!("{} (out)", p.name),
+            None => p.name.clone(),
+        })
+        .collect();
+    // A port's `///` doc comment is shown as a param's is, one port a line; without any,
+    // the ports stay on one line. (The docs were kept but never printed.)
+    if item.ports.iter().any(|p| p.doc.is_some()) {
+        for (port, shown) in item.ports.iter().zip(&ports) {
+            let mut line = format!("  port {shown}");
+            if let Some(doc) = &port.doc {
+                let _ = write!(line, "  // {}", first_line(doc));
+            }
+            let _ = writeln!(out, "{line}");
+        }
+    } else if !ports.is_empty() {
         let _ = writeln!(out, "  ports: {}", ports.join(", "));
     }
     for p in &item.params {
