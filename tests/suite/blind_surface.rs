@@ -455,3 +455,54 @@ fn bgc_doc_shows_the_doc_comment_of_a_port() {
          port b (out)\n  param n = 2  // Ratio [-].\n"
     );
 }
+
+/// `bgc ARGS…` (freq or sweep) through the CLI's own parser: exit code and message.
+fn freq_or_sweep(argv: &[&str]) -> (u8, String) {
+    let cli = Cli::try_parse_from(argv).expect("a valid command line");
+    let outcome = match &cli.command {
+        Command::Freq(args) => bgc_cli::commands::freq::run(args),
+        Command::Sweep(args) => bgc_cli::commands::sweep::run(args),
+        _ => unreachable!("freq or sweep"),
+    };
+    match outcome {
+        Ok(()) => (0, String::new()),
+        Err(err) => (err.code, err.message.unwrap_or_default()),
+    }
+}
+
+#[test]
+fn freq_and_sweep_refuse_a_json_output_they_cannot_write() {
+    // Both wrote CSV under the `.json` name (where `bgc sim` writes JSON), exit 0.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.json");
+    let (file, out_arg) = (format!("{DIR}/time_events.bg"), out.to_str().unwrap());
+    let freq = [
+        "bgc",
+        "freq",
+        &file,
+        "--input",
+        "late",
+        "--output",
+        "since_late",
+        "-o",
+        out_arg,
+    ];
+    let sweep = [
+        "bgc",
+        "sweep",
+        &file,
+        "--param",
+        "t0=0.25,0.5",
+        "-o",
+        out_arg,
+    ];
+    for (argv, command) in [(&freq[..], "freq"), (&sweep[..], "sweep")] {
+        let (code, message) = freq_or_sweep(argv);
+        assert_eq!(code, 2, "{command}: {message}");
+        assert!(
+            message.contains(&format!("`bgc {command}` writes CSV only")),
+            "{message}"
+        );
+        assert!(!out.exists(), "{command} wrote {}", out.display());
+    }
+}

@@ -41,6 +41,7 @@ pub fn run(args: &FreqArgs) -> Result<(), CliError> {
     if args.points == 0 {
         return Err(CliError::usage("--points must be at least 1"));
     }
+    super::refuse_json_output("freq", args.out.as_deref())?;
     let plot_to = plot_target(&args.plot, args.out.as_deref(), &args.model.file)?;
     let (system, linear) = linearized(args)?;
     let grid = log_grid(args.from, args.to, args.points);

@@ -41,6 +41,7 @@ pub struct Measures {
 
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     refuse_repeated_axes(&args.params)?;
+    super::refuse_json_output("sweep", args.out.as_deref())?;
     let (_session, _graph, system) = pipeline::build(&args.model)?;
     let grid = grid(&args.params);
     let plot_to = plot_target(&args.plot, args.out.as_deref(), &args.model.file)?;
