@@ -506,3 +506,17 @@ fn freq_and_sweep_refuse_a_json_output_they_cannot_write() {
         assert!(!out.exists(), "{command} wrote {}", out.display());
     }
 }
+
+#[test]
+fn a_name_wrong_only_in_case_gets_the_right_hint() {
+    // By edit distance alone the kind `r` suggested `0`, `1`, `C`; `SIN` got no hint
+    // (three edits from `sin`); `T` suggested `a`, `b`, `s` before `t`.
+    let text = checked("case_hints.bg");
+    for hint in [
+        "did you mean `R`?",
+        "did you mean `sin`?",
+        "did you mean `t`?",
+    ] {
+        assert!(text.contains(hint), "no `{hint}` in:\n{text}");
+    }
+}

@@ -1,14 +1,31 @@
 //! Helpers for naming things in messages: "did you mean" matches and word lists.
 
-/// Candidates within a small edit distance of `wanted`, closest first (at most 3).
+/// Candidates within a small edit distance of `wanted`, closest first (at most 3). A
+/// candidate that differs only in case is the one meant (`SIN` for `sin`, `r` for the
+/// kind `R`), so it is given alone: by distance alone a one-letter `r` was as close to
+/// `0` and `1` as to `R`, and `SIN` (three edits) got no hint at all.
 pub fn close_matches<'a>(
     wanted: &str,
     candidates: impl IntoIterator<Item = &'a str>,
 ) -> Vec<String> {
     let limit = (wanted.chars().count() / 3).clamp(1, 3);
+    let candidates: Vec<&str> = candidates.into_iter().filter(|c| *c != wanted).collect();
+    let mut same_but_case: Vec<&str> = candidates
+        .iter()
+        .copied()
+        .filter(|c| c.eq_ignore_ascii_case(wanted))
+        .collect();
+    if !same_but_case.is_empty() {
+        same_but_case.sort_unstable();
+        same_but_case.dedup();
+        return same_but_case
+            .iter()
+            .take(3)
+            .map(|c| format!("`{c}`"))
+            .collect();
+    }
     let mut scored: Vec<(usize, &str)> = candidates
         .into_iter()
-        .filter(|c| *c != wanted)
         .map(|c| (edit_distance(wanted, c), c))
         .filter(|(d, _)| *d <= limit)
         .collect();
