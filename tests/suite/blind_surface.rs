@@ -520,3 +520,16 @@ fn a_name_wrong_only_in_case_gets_the_right_hint() {
         assert!(text.contains(hint), "no `{hint}` in:\n{text}");
     }
 }
+
+#[test]
+fn a_unit_power_without_its_caret_gets_a_hint_with_it() {
+    // `[mm2]` suggested `mm`, `mA`, `mC`.
+    let text = checked("unit_power_hint.bg");
+    for hint in [
+        "a power is written with `^`: `mm^2`",
+        "a power is written with `^`: `cm^3`",
+    ] {
+        assert!(text.contains(hint), "no `{hint}` in:\n{text}");
+    }
+    assert!(text.contains("unknown unit `mm2`"), "{text}");
+}

@@ -135,7 +135,18 @@ fn split_scale(unit: &Unit) -> Result<(i32, f64, f64), Box<Diagnostic>> {
                 factor.name.span,
                 format!("unknown unit `{}`", factor.name.name),
             );
-            diag = if matches.is_empty() {
+            // `mm2` for `mm^2`: a known unit followed by digits is a power written
+            // without its `^` (the closest names, `mm`, `mA`, `mC`, miss the point).
+            let name = factor.name.name.as_str();
+            let base = name.trim_end_matches(|c: char| c.is_ascii_digit());
+            let power_without_caret =
+                base.len() < name.len() && !base.is_empty() && unit_scale(base).is_some();
+            diag = if power_without_caret {
+                diag.with_hint(format!(
+                    "a power is written with `^`: `{base}^{}`",
+                    &name[base.len()..]
+                ))
+            } else if matches.is_empty() {
                 diag.with_hint(
                     "units are SI names (m kg s A K mol cd N Pa J W V Ohm C F H Hz rad) with \
                      prefixes G M k c m u n, or bar deg rpm L min h",
