@@ -533,3 +533,35 @@ fn a_unit_power_without_its_caret_gets_a_hint_with_it() {
     }
     assert!(text.contains("unknown unit `mm2`"), "{text}");
 }
+
+#[test]
+fn a_sweep_point_without_rows_has_no_measures() {
+    // Its max |value| was written as 0, as if measured, beside a NaN amplitude.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep.csv");
+    let file = format!("{DIR}/sweep_failing_point.bg");
+    let argv = [
+        "bgc",
+        "sweep",
+        &file,
+        "--param",
+        "c=0,1",
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    let (code, message) = freq_or_sweep(&argv);
+    assert_eq!(code, 3, "{message}");
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    // Columns: c, q_amplitude, q_max_abs, i_amplitude, i_max_abs.
+    assert_eq!(rows.len(), 2, "{csv}");
+    assert_eq!(rows[0][0], 0.0);
+    assert!(rows[0][1..].iter().all(|v| v.is_nan()), "{csv}");
+    // c = 1: both start at 2 and fall; the last fifth holds one row, so no swing.
+    assert_eq!(rows[1], [1.0, 0.0, 2.0, 0.0, 2.0], "{csv}");
+}

@@ -4,7 +4,8 @@
 //! The grid's first `--param` varies slowest. Each CSV row holds the point's parameter
 //! values, then for each output `<name>_amplitude` — half the peak-to-peak over the
 //! last 20% of the run's time span, a steady-state amplitude for periodic responses —
-//! and `<name>_max_abs`, the largest |value| over the whole run. Runs that fail are
+//! and `<name>_max_abs`, the largest |value| over the whole run (both NaN for a run
+//! that stopped before its first row). Runs that fail are
 //! still reported from the rows they computed, and listed in trailing
 //! `# run <i> (…): <reason> at t = …` comment lines; the exit code is then 3. Runs in
 //! which dopri5 found the problem stiff are counted in one warning line on stderr.
@@ -229,7 +230,13 @@ pub fn measure(trace: &Trace, t0: f64, t_end: f64) -> Measures {
     let per_output = (0..trace.n_outputs)
         .map(|j| {
             let column = trace.column(j);
-            let max_abs = column.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            // A run that stopped before its first row has no maximum: NaN, as its
+            // amplitude, rather than a 0 that reads as a measured value.
+            let max_abs = if column.is_empty() {
+                f64::NAN
+            } else {
+                column.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+            };
             let (lo, hi) = trace
                 .t
                 .iter()
