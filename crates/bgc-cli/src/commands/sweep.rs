@@ -5,10 +5,10 @@
 //! values, then for each output `<name>_amplitude` — half the peak-to-peak over the
 //! last 20% of the run's time span, a steady-state amplitude for periodic responses —
 //! and `<name>_max_abs`, the largest |value| over the whole run (both NaN for a run
-//! that stopped before its first row). Runs that fail are
-//! still reported from the rows they computed, and listed in trailing
-//! `# run <i> (…): <reason> at t = …` comment lines; the exit code is then 3. Runs in
-//! which dopri5 found the problem stiff are counted in one warning line on stderr.
+//! that stopped before its first row). Runs that fail are still reported from the
+//! rows they computed, and listed in trailing `# run <i> (…): <reason> at t = …`
+//! comment lines; the exit code is then 3. Runs in which dopri5 found the problem
+//! stiff are counted in one warning line on stderr.
 
 use std::fmt::Write as _;
 
