@@ -18,6 +18,8 @@
 //! ([`loops`](super::loops)), consecutive ones fused where they can be
 //! ([`fused`](super::fused)).
 
+use std::collections::HashMap;
+
 use cranelift_codegen::ir::condcodes::FloatCC;
 use cranelift_codegen::ir::{
     AbiParam, Function, InstBuilder, MemFlagsData, Signature, Value, types,
@@ -172,7 +174,7 @@ pub(super) fn plan_function(
         x: params[1],
         out: params[2],
         home: vec![Home::Regs; n_regs],
-        out_of: vec![None; n_regs],
+        out_of: HashMap::new(),
         out_done: vec![false; io.results.len()],
     };
     e.set(io.time, params[3]);
@@ -197,7 +199,7 @@ pub(super) fn plan_function(
     if handles.results && !out_homes {
         // Results the code copies to `out` itself, as they are written.
         for (i, &reg) in io.results.iter().enumerate().rev() {
-            e.out_of[reg] = Some(i as u32);
+            e.out_of.insert(reg, i as u32);
         }
     }
     let mut k = 0;
@@ -289,7 +291,7 @@ pub(super) struct Emitter<'f> {
     pub home: Vec<Home>,
     /// Per register, the index in `out` of the result it holds, for results the code
     /// writes to `out` itself; and per such result, whether `out` has its last value.
-    out_of: Vec<Option<u32>>,
+    out_of: HashMap<usize, u32>,
     out_done: Vec<bool>,
 }
 
@@ -299,7 +301,7 @@ pub(super) struct Emitter<'f> {
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Known {
     pub value: Value,
-    pub used: usize,
+    pub used: u32,
     pub pending: bool,
 }
 
@@ -325,12 +327,15 @@ impl Emitter<'_> {
     pub fn get(&mut self, r: Reg) -> Value {
         let i = self.check(r);
         self.reads[i] = self.reads[i].saturating_sub(1);
-        let recent = |k: &Known| k.used >= self.barrier && self.clock - k.used <= WINDOW;
+        let recent = |k: &Known| {
+            let used = k.used as usize;
+            used >= self.barrier && self.clock - used <= WINDOW
+        };
         let (value, pending) = match self.known[i] {
             Some(k) if k.pending || recent(&k) => (k.value, k.pending),
             _ => (self.load(i), false),
         };
-        let used = self.clock;
+        let used = self.clock as u32;
         self.remember(
             i,
             Some(Known {
@@ -401,7 +406,7 @@ impl Emitter<'_> {
     /// was known of it, and the copy of it in `out`, are stale.
     pub fn forget(&mut self, r: usize) {
         self.known[r] = None;
-        if let Some(k) = self.out_of[r] {
+        if let Some(&k) = self.out_of.get(&r) {
             self.out_done[k as usize] = false;
         }
     }
@@ -438,7 +443,7 @@ impl Emitter<'_> {
         if !defer {
             self.store(i, v);
         }
-        if let Some(k) = self.out_of[i] {
+        if let Some(&k) = self.out_of.get(&i) {
             // A write in an arm is on one path only: `out` is then copied at the end.
             let here = self.undo.is_none();
             if here {
@@ -446,7 +451,7 @@ impl Emitter<'_> {
             }
             self.out_done[k as usize] = here;
         }
-        let used = self.clock;
+        let used = self.clock as u32;
         self.remember(
             i,
             Some(Known {
@@ -464,7 +469,7 @@ impl Emitter<'_> {
 
     /// Register `r` holds `v`, which the buffer may lack (`pending`).
     pub fn know(&mut self, r: usize, v: Value, pending: bool) {
-        let used = self.clock;
+        let used = self.clock as u32;
         self.remember(
             r,
             Some(Known {
@@ -483,7 +488,7 @@ impl Emitter<'_> {
         let mut list = std::mem::take(&mut self.pending);
         list.retain(|&i| match self.known[i] {
             Some(k) if k.pending => {
-                let old = self.clock - k.used > WINDOW;
+                let old = self.clock - k.used as usize > WINDOW;
                 if old {
                     self.flush(i, k);
                 }
