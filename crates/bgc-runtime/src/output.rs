@@ -91,20 +91,24 @@ impl Recorder {
     }
 
     /// Rows for the (possibly cut) step [.., t_hi], whose state at `t_hi` is `x_hi`.
+    /// `event_at_end`: an event fires at `t_hi`, so a grid instant there is left to
+    /// [`Recorder::instant`], after the switch: the row at an event instant holds the
+    /// values after it, as Modelica's result files and a relation like `t >= t0` at
+    /// `t = t0` have it.
     pub fn step<S: System + ?Sized>(
         &mut self,
         sys: &mut Model<'_, S>,
         trace: &mut Trace,
         dense: &StepDense,
-        t_hi: f64,
-        x_hi: &[f64],
+        (t_hi, x_hi): (f64, &[f64]),
+        event_at_end: bool,
     ) -> Result<(), SimError> {
         if self.interval.is_none() {
             return self.push(sys, trace, t_hi, x_hi);
         }
         while !self.done {
             let t = self.grid_time(self.next_k);
-            if t > t_hi {
+            if t > t_hi || (event_at_end && t == t_hi) {
                 break;
             }
             let mut x = std::mem::take(&mut self.x_scratch);
@@ -122,13 +126,14 @@ impl Recorder {
         Ok(())
     }
 
-    /// Rows up to `t`, reached by a step too short to integrate: the state is `x`.
+    /// Rows up to `t`, reached by a step too short to integrate: the state is `x`
+    /// (`event_at_end` as for [`Recorder::step`]).
     pub fn snap<S: System + ?Sized>(
         &mut self,
         sys: &mut Model<'_, S>,
         trace: &mut Trace,
-        t: f64,
-        x: &[f64],
+        (t, x): (f64, &[f64]),
+        event_at_end: bool,
     ) -> Result<(), SimError> {
         let constant = StepDense {
             t0: t,
@@ -140,10 +145,11 @@ impl Recorder {
                 f1: vec![0.0; x.len()],
             },
         };
-        self.step(sys, trace, &constant, t, x)
+        self.step(sys, trace, &constant, (t, x), event_at_end)
     }
 
-    /// A row at an event instant (after the switch); only without an output grid.
+    /// A row at an event instant (after the switch): always without an output grid,
+    /// and on a grid when the instant is the next grid point.
     pub fn instant<S: System + ?Sized>(
         &mut self,
         sys: &mut Model<'_, S>,
@@ -152,9 +158,13 @@ impl Recorder {
         x: &[f64],
     ) -> Result<(), SimError> {
         if self.interval.is_none() {
-            self.push(sys, trace, t, x)
-        } else {
-            Ok(())
+            return self.push(sys, trace, t, x);
         }
+        if !self.done && self.grid_time(self.next_k) == t {
+            self.push(sys, trace, t, x)?;
+            self.done = t >= self.t_end;
+            self.next_k += 1;
+        }
+        Ok(())
     }
 }

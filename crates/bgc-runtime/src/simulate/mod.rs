@@ -243,8 +243,9 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
     /// Move to `target` (a hair away) without a step, then fire its time event if any.
     fn snap_to(&mut self, trace: &mut Trace, target: f64) -> Result<(), SimError> {
         self.t = target;
+        let fires = target < self.opts.t_end;
         self.recorder
-            .snap(&mut self.model, trace, target, &self.x)?;
+            .snap(&mut self.model, trace, (target, &self.x), fires)?;
         if target < self.opts.t_end {
             self.time_event(trace)?;
         }
@@ -418,8 +419,8 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
                 &mut self.model,
                 trace,
                 self.stepper.dense(),
-                event.t,
-                &x_event,
+                (event.t, &x_event),
+                true,
             )?;
             let crossings = self.switching(event.t, &x_event, event.crossings, &event.departures);
             return self.state_event(trace, event.t, x_event, &crossings);
@@ -428,8 +429,8 @@ impl<'o, 's, S: System + ?Sized> Run<'o, 's, S> {
             &mut self.model,
             trace,
             self.stepper.dense(),
-            t_new,
-            self.stepper.x_new(),
+            (t_new, self.stepper.x_new()),
+            on_time_event,
         )?;
         self.resolution_cap *= 2.0;
         self.t = t_new;
