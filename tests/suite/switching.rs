@@ -195,7 +195,11 @@ fn floor_under_noevent_or_of_a_constant_holds_nothing() {
 fn a_row_at_a_time_event_on_the_grid_holds_the_values_after_it() {
     let system = build_model("tests/data/switching/grid_event_row.bg");
     let trace = simulate(&system, &[], &SolverArgs::default());
-    assert_eq!(trace.t, vec![0.0, 0.25, 0.5, 0.75, 1.0], "one row per grid instant");
+    assert_eq!(
+        trace.t,
+        vec![0.0, 0.25, 0.5, 0.75, 1.0],
+        "one row per grid instant"
+    );
     let (e, i, q) = (
         column(&trace, &system, "e"),
         column(&trace, &system, "i"),
@@ -205,7 +209,15 @@ fn a_row_at_a_time_event_on_the_grid_holds_the_values_after_it() {
     // i = e − q/c: 1 A just after the switch, when the capacitor is still empty.
     assert!((i[2] - 1.0).abs() < 1e-12, "i(0.5) = {}", i[2]);
     for (k, &t) in trace.t.iter().enumerate() {
-        let exact = if t < 0.5 { 0.0 } else { 1.0 - (-(t - 0.5)).exp() };
-        assert!((q[k] - exact).abs() < 1e-8, "q({t}) = {}, exact {exact}", q[k]);
+        let exact = if t < 0.5 {
+            0.0
+        } else {
+            1.0 - (-(t - 0.5)).exp()
+        };
+        assert!(
+            (q[k] - exact).abs() < 1e-8,
+            "q({t}) = {}, exact {exact}",
+            q[k]
+        );
     }
 }
