@@ -404,7 +404,10 @@ fn compile_native(
                 states,
                 results,
                 first_private: n_lowered,
-                // The event code reads the roots (plan 1) from the buffer.
+                // The event code reads the roots (plan 1) from the buffer. Today it
+                // does so only after calls with an empty `out`, which run stepped;
+                // the native roots keep them there too, so that no later caller
+                // reads a stale buffer (no test can tell the difference now).
                 buffer_results: k == 1,
             };
             (&r.plan, io)
