@@ -10,6 +10,7 @@ mod faults;
 mod fuzz_regressions;
 mod fuzz_smoke;
 mod graphviz;
+mod instance_sites;
 mod interrupt;
 mod malformed;
 mod props;

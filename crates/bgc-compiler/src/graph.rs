@@ -6,6 +6,7 @@
 
 use bgc_parser::Span;
 
+mod instances;
 mod ports;
 
 pub use ports::Ports;
@@ -51,6 +52,8 @@ pub struct Param {
     pub overridable: bool,
     pub doc: Option<String>,
     pub span: Span,
+    /// The capsule instance that declared it, if any.
+    pub instance: Option<InstanceId>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -182,6 +185,8 @@ pub struct Signal {
     pub value: Expr,
     pub doc: Option<String>,
     pub span: Span,
+    /// The capsule instance that declared it, if any.
+    pub instance: Option<InstanceId>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -196,7 +201,11 @@ pub struct Instance {
     pub path: String,
     pub capsule: String,
     pub parent: Option<InstanceId>,
+    /// The instance's name in its declaration (`Inertia wheel (…)`: `wheel`).
     pub span: Span,
+    /// The capsule's text (`capsule Inertia { … }`): a diagnostic whose span lies in it
+    /// was raised inside this instance (see [`BondGraph::in_instance`]).
+    pub body: Span,
 }
 
 /// The `experiment { … }` block, converted to SI and checked; absent settings are None.

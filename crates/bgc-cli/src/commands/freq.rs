@@ -118,6 +118,7 @@ fn add_hook(graph: &mut BondGraph, input: &str) -> Result<Option<String>, CliErr
         overridable: true,
         doc: None,
         span,
+        instance: None,
     });
     let element = &mut graph.elements[index];
     let law = element.laws.iter_mut().find(|law| law.lhs == var);

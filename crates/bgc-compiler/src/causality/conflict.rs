@@ -64,7 +64,7 @@ pub(super) fn diagnose(
     conflict: &Conflict,
 ) -> Diagnostic {
     let explain = Explainer { graph, causes };
-    match conflict {
+    let diag = match conflict {
         Conflict::Overdetermined {
             junction,
             bonds,
@@ -77,7 +77,17 @@ pub(super) fn diagnose(
             first,
             second,
         } => explain.doubly_fixed(*bond, *first, *second),
-    }
+    };
+    // The primary span is the element's or one of its bonds': the instance holding it
+    // is the element's, or, for a bond merged through a capsule port, the other end's.
+    let ends = conflict
+        .bonds(graph)
+        .into_iter()
+        .flat_map(|b| [graph.bonds[b.index()].from, graph.bonds[b.index()].to]);
+    let near = std::iter::once(conflict.element())
+        .chain(ends.map(|end| end.element))
+        .map(|id| graph.elements[id.index()].instance);
+    graph.in_instance(diag, near)
 }
 
 struct Explainer<'a> {

@@ -66,6 +66,7 @@ impl TestGraph {
             capsule: "Cap".to_owned(),
             parent,
             span,
+            body: span,
         });
         id
     }

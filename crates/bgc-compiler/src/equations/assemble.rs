@@ -366,11 +366,9 @@ fn note_differential_causality(ctx: &mut Ctx<'_>) {
                 coupled.join(", ")
             )
         };
-        notes.push(Diagnostic::note(
-            codes::DIFFERENTIAL_CAUSALITY,
-            element.span,
-            message,
-        ));
+        let near = [element.instance];
+        let note = Diagnostic::note(codes::DIFFERENTIAL_CAUSALITY, element.span, message);
+        notes.push(graph.in_instance(note, near));
         // A dependent element has no state of its own, so its `p0`/`q0` was dropped
         // without a word (two rigidly coupled masses, each given a start velocity,
         // ran at the first one's). Warn unless it is zero at the defaults, as the
@@ -397,17 +395,16 @@ fn note_differential_causality(ctx: &mut Ctx<'_>) {
                         format!("give the initial state on {} instead", coupled.join(" or ")),
                     ),
                 };
-                notes.push(
-                    Diagnostic::warning(
-                        codes::DEPENDENT_INITIAL_STATE,
-                        element.span,
-                        format!(
-                            "the initial state `{arg}` of `{}` is not used: in differential causality its {state} follows from {from}",
-                            element.name
-                        ),
-                    )
-                    .with_hint(hint),
-                );
+                let warning = Diagnostic::warning(
+                    codes::DEPENDENT_INITIAL_STATE,
+                    element.span,
+                    format!(
+                        "the initial state `{arg}` of `{}` is not used: in differential causality its {state} follows from {from}",
+                        element.name
+                    ),
+                )
+                .with_hint(hint);
+                notes.push(graph.in_instance(warning, near));
             }
         }
     }

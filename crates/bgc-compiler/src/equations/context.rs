@@ -10,7 +10,9 @@ use bgc_parser::{Diagnostic, Span};
 use super::codes;
 use super::dag::{Dag, FastMap};
 use crate::causality::Assignment;
-use crate::graph::{BinOp, BondGraph, BondId, ElementId, ElementKind, Expr, Func, SignalId, UnOp};
+use crate::graph::{
+    BinOp, BondGraph, BondId, ElementId, ElementKind, Expr, Func, InstanceId, SignalId, UnOp,
+};
 use crate::ode::{self, CmpOp, Node, NodeId, StateKind};
 
 /// How an unknown is determined.
@@ -235,6 +237,15 @@ impl<'g> Ctx<'g> {
         match self.unknowns[u as usize].origin {
             Origin::Element(el) => self.graph.elements[el.index()].span,
             Origin::Signal(_) | Origin::Nothing => self.graph.span,
+        }
+    }
+
+    /// The capsule instance of the element that defines unknown `u`, if any.
+    pub fn origin_instance(&self, u: u32) -> Option<InstanceId> {
+        match self.unknowns[u as usize].origin {
+            Origin::Element(el) => self.graph.elements[el.index()].instance,
+            Origin::Signal(s) => self.graph.signals[s.index()].instance,
+            Origin::Nothing => None,
         }
     }
 

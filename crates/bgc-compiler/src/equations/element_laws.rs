@@ -7,7 +7,7 @@ use super::codes;
 use super::context::{Ctx, Def, Origin, StateRef};
 use super::invert::invert;
 use super::storage::time_derivative;
-use crate::graph::{BinOp, BondId, Element, ElementId, ElementKind, Expr, Law, Var};
+use crate::graph::{BinOp, BondId, Element, ElementId, ElementKind, Expr, InstanceId, Law, Var};
 use crate::ode::NodeId;
 
 /// Define every bond variable and signal of the graph.
@@ -15,16 +15,28 @@ use crate::ode::NodeId;
 pub fn define_all(ctx: &mut Ctx<'_>) {
     let graph = ctx.graph;
     for i in 0..graph.elements.len() {
+        let first_diag = ctx.diags.len();
         define_element(ctx, ElementId(i as u32));
+        place_since(ctx, first_diag, graph.elements[i].instance);
     }
     for (i, signal) in graph.signals.iter().enumerate() {
         let u = ctx.signal(crate::graph::SignalId(i as u32));
+        let first_diag = ctx.diags.len();
         let value = ctx.lower(&signal.value, &signal.name, signal.span);
+        place_since(ctx, first_diag, signal.instance);
         ctx.define(
             u,
             Def::Explicit(value),
             Origin::Signal(crate::graph::SignalId(i as u32)),
         );
+    }
+}
+
+/// Label the diagnostics from `first` on with the instance they were raised in (see
+/// [`crate::graph::BondGraph::in_instance`]).
+fn place_since(ctx: &mut Ctx<'_>, first: usize, instance: Option<InstanceId>) {
+    for diag in &mut ctx.diags[first..] {
+        ctx.graph.place(diag, [instance]);
     }
 }
 

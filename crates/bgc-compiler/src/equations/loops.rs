@@ -69,6 +69,7 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &Rows, members: &[u32]) -> Vec<Block>
         .collect::<Vec<_>>()
         .join(", ");
     let span = ctx.origin_span(tears[0]);
+    let near = [ctx.origin_instance(tears[0])];
     let differential = members.iter().any(|&m| {
         matches!(
             ctx.unknowns[m as usize].kind,
@@ -93,11 +94,12 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &Rows, members: &[u32]) -> Vec<Block>
             .map(|&r| substitute(&mut ctx.dag, r, &zeros, &mut zero_memo))
             .collect();
         let Some(solution) = solve_linear(&mut ctx.dag, &jacobian, &offsets) else {
-            ctx.diags.push(Diagnostic::error(
+            let diag = Diagnostic::error(
                 codes::SINGULAR_LOOP,
                 span,
                 format!("the algebraic loop through {names} has no unique solution"),
-            ));
+            );
+            ctx.diags.push(ctx.graph.in_instance(diag, near));
             return blocks;
         };
         for (&t, &value) in tears.iter().zip(&solution) {
@@ -106,7 +108,7 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &Rows, members: &[u32]) -> Vec<Block>
             // An R law announced as solved numerically turned out affine: say what
             // was done instead (no iteration happens at run time).
             if let Some((index, symbolic)) = ctx.numeric_laws.remove(&t) {
-                ctx.diags[index] = symbolic;
+                ctx.diags[index] = ctx.graph.in_instance(symbolic, [ctx.origin_instance(t)]);
             }
         }
         if !differential {
@@ -119,8 +121,8 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &Rows, members: &[u32]) -> Vec<Block>
                     members.len()
                 )
             };
-            ctx.diags
-                .push(Diagnostic::note(codes::LOOP_SOLVED, span, message));
+            let note = Diagnostic::note(codes::LOOP_SOLVED, span, message);
+            ctx.diags.push(ctx.graph.in_instance(note, near));
         }
     } else {
         let (message, why) = if members.len() == 1 {
@@ -137,8 +139,8 @@ pub fn solve_loop(ctx: &mut Ctx<'_>, deps: &Rows, members: &[u32]) -> Vec<Block>
                 "the loop is not affine in its tearing variables",
             )
         };
-        ctx.diags
-            .push(Diagnostic::note(codes::LOOP_NEWTON, span, message).with_note(why));
+        let note = Diagnostic::note(codes::LOOP_NEWTON, span, message).with_note(why);
+        ctx.diags.push(ctx.graph.in_instance(note, near));
         blocks.push(Block::Newton(Box::new(NewtonBlock {
             tears: tears.clone(),
             residuals,

@@ -43,6 +43,8 @@ impl Flattener<'_> {
             let mut own: Ports = std::mem::take(&mut self.graph.elements[index].ports);
             let element = &self.graph.elements[index];
             let (kind, name, span) = (element.kind, &element.name, element.span);
+            let first_diag = self.diags.len();
+            let instance = element.instance;
             if !self.excused.is_empty()
                 && self
                     .excused
@@ -123,12 +125,14 @@ impl Flattener<'_> {
                 }
             };
             self.graph.elements[index].ports = ports;
+            self.place_since(first_diag, instance);
         }
     }
 
     /// Warn for each bond drawn against the usual orientation (the law is kept).
     pub fn check_orientation(&mut self) {
         for bond in &self.graph.bonds {
+            let first_diag = self.diags.len();
             for (end, is_into) in [(bond.from, false), (bond.to, true)] {
                 let element = &self.graph.elements[end.element.index()];
                 if element.kind.ports() == Some(2) {
@@ -158,6 +162,11 @@ impl Flattener<'_> {
                         .with_note("the law is kept as written, so the element's power sign flips"),
                     );
                 }
+            }
+            let ends =
+                [bond.from, bond.to].map(|end| self.graph.elements[end.element.index()].instance);
+            for diag in &mut self.diags[first_diag..] {
+                self.graph.place(diag, ends);
             }
         }
     }

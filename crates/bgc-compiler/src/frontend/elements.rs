@@ -103,7 +103,9 @@ impl<'a> Flattener<'a> {
     pub fn lower_elements(&mut self) {
         for index in 0..self.element_decls.len() {
             let (decl, scope) = self.element_decls[index];
+            let first_diag = self.diags.len();
             self.lower_element(ElementId(index as u32), decl, scope);
+            self.place_since(first_diag, self.scopes[scope].instance);
         }
     }
 

@@ -147,6 +147,7 @@ impl<'a> Flattener<'a> {
         call: Option<Call<'a>>,
     ) -> ScopeId {
         let scope = self.scopes.len();
+        let first_diag = self.diags.len();
         let (names, ends, bond_stmts) = self.reserve_for(component);
         self.scopes.push(Scope {
             prefix,
@@ -180,6 +181,7 @@ impl<'a> Flattener<'a> {
                         overridable: call.is_none(),
                         doc: doc.clone(),
                         span: *span,
+                        instance: self.scopes[scope].instance,
                     });
                     self.declare(scope, name, Entry::Param(id));
                     if let Some(value) = self.value_source(
@@ -282,7 +284,21 @@ impl<'a> Flattener<'a> {
         for child in children {
             self.check_child_ports(child);
         }
+        self.place_since(first_diag, instance);
         scope
+    }
+
+    /// Label the diagnostics from `first` on with the instantiation sites of the
+    /// instance they were raised in, looked for outwards from `instance` (see
+    /// [`BondGraph::in_instance`]). One an inner instance labelled already gains
+    /// nothing.
+    pub fn place_since(&mut self, first: usize, instance: Option<InstanceId>) {
+        if instance.is_none() {
+            return;
+        }
+        for diag in &mut self.diags[first..] {
+            self.graph.place(diag, [instance]);
+        }
     }
 
     /// Expand capsule `index` of `module` on its own, as if instantiated once with its
@@ -371,6 +387,7 @@ impl<'a> Flattener<'a> {
             value: Expr::Const(f64::NAN),
             doc: doc.clone(),
             span,
+            instance: self.scopes[scope].instance,
         });
         id
     }
@@ -733,6 +750,7 @@ impl<'a> Flattener<'a> {
             capsule: component.name.name.to_string(),
             parent: self.scopes[scope].instance,
             span: decl.name.span,
+            body: component.span,
         });
         self.active.push((cmodule, index));
         let child = self.instantiate(

@@ -217,11 +217,38 @@ fn distinct(diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
     distinct_after(&[], diags)
 }
 
-/// `diags` without repeats, of each other or of one in `earlier`.
+/// `diags` without repeats, of each other or of one in `earlier`. The one kept names
+/// the first instance it was met in (its labels); one met in other instances too says
+/// in how many more, so that the label does not read as the only place.
 fn distinct_after(earlier: &[Diagnostic], diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    use std::collections::hash_map::Entry;
     let key = |d: &Diagnostic| (d.code, d.primary.span, d.message.clone());
-    let mut seen: std::collections::HashSet<_> = earlier.iter().map(key).collect();
-    diags.into_iter().filter(|d| seen.insert(key(d))).collect()
+    // The index of the kept diagnostic, or `None` for one of `earlier`.
+    let mut seen: std::collections::HashMap<_, Option<usize>> =
+        earlier.iter().map(|d| (key(d), None)).collect();
+    let mut kept: Vec<(Diagnostic, usize)> = Vec::new();
+    for diag in diags {
+        match seen.entry(key(&diag)) {
+            Entry::Vacant(slot) => {
+                slot.insert(Some(kept.len()));
+                kept.push((diag, 0));
+            }
+            Entry::Occupied(slot) => {
+                if let Some(index) = *slot.get()
+                    && kept[index].0.secondary != diag.secondary
+                {
+                    kept[index].1 += 1;
+                }
+            }
+        }
+    }
+    kept.into_iter()
+        .map(|(diag, others)| match others {
+            0 => diag,
+            1 => diag.with_note("the same in 1 other instance of the capsule"),
+            n => diag.with_note(format!("the same in {n} other instances of the capsule")),
+        })
+        .collect()
 }
 
 /// Statements above which the syntax trees are freed on a thread of their own.
@@ -245,6 +272,10 @@ fn drop_in_background(modules: Modules) {
 fn lower_pending(flattener: &mut Flattener<'_>) {
     let pending = std::mem::take(&mut flattener.pending);
     for item in pending {
+        let first_diag = flattener.diags.len();
+        let scope = match item {
+            Pending::Param { scope, .. } | Pending::Signal { scope, .. } => scope,
+        };
         match item {
             Pending::Param { id, value, scope } => {
                 let what = format!(
@@ -266,6 +297,7 @@ fn lower_pending(flattener: &mut Flattener<'_>) {
                 flattener.graph.signals[id.index()].value = flattener.lower_expr(value, &mut ctx);
             }
         }
+        flattener.place_since(first_diag, flattener.scopes[scope].instance);
     }
 }
 

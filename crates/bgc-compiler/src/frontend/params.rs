@@ -60,17 +60,13 @@ pub fn order_params(graph: &mut BondGraph, diags: &mut Vec<Diagnostic>) {
                             .map(|(p, _)| graph.params[*p].name.as_str())
                             .collect();
                         names.push(&graph.params[dep].name);
-                        diags.push(
-                            Diagnostic::error(
-                                codes::PARAM_CYCLE,
-                                graph.params[dep].span,
-                                format!(
-                                    "parameters are defined in a cycle: {}",
-                                    names.join(" -> ")
-                                ),
-                            )
-                            .with_hint("define one of them from numbers or other parameters"),
-                        );
+                        let diag = Diagnostic::error(
+                            codes::PARAM_CYCLE,
+                            graph.params[dep].span,
+                            format!("parameters are defined in a cycle: {}", names.join(" -> ")),
+                        )
+                        .with_hint("define one of them from numbers or other parameters");
+                        diags.push(graph.in_instance(diag, [graph.params[dep].instance]));
                     }
                     _ => {}
                 }
