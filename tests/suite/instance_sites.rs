@@ -106,6 +106,28 @@ fn each_unused_start_speed_in_a_stdlib_inertia_names_its_own_chain_of_instances(
 }
 
 #[test]
+fn a_reversed_bond_inside_a_capsule_names_the_port_as_written_and_the_instance() {
+    let (session, built) = compile("reversed.bg");
+    assert!(!built);
+    let reversed = with_code(&session, "R026");
+    assert_eq!(reversed.len(), 1, "{:#?}", session.diags);
+    assert_eq!(
+        reversed[0].message,
+        "power leaves the capsule at `inner.o` (of instance `w.inner`), but this bond runs the other way"
+    );
+    assert_eq!(reversed[0].hint.as_deref(), Some("write `inner.o -> j`"));
+    assert_eq!(
+        instance_labels(&session, reversed[0]),
+        vec![site(
+            "reversed.bg",
+            "Wrap w",
+            "w",
+            "in instance `w` declared here"
+        )]
+    );
+}
+
+#[test]
 fn a_causal_conflict_inside_an_imported_capsule_names_the_instance() {
     let (session, built) = compile("conflict.bg");
     assert!(!built);
@@ -171,10 +193,66 @@ fn a_mistake_in_a_capsule_text_is_told_once_at_the_first_instance_and_counts_the
     assert_eq!(diag.notes, ["the same in 2 other instances of the capsule"]);
 }
 
+#[test]
+fn an_unbonded_port_of_a_nested_instance_is_spelled_as_its_capsule_writes_it() {
+    // `Hold` leaves the port `o` of its `Tap inner` open; the bond to write is in
+    // Hold's text, where the port is `inner.o`, not `h.inner.o`.
+    let text = "capsule Tap { port o; Se s (e = 1); s -> o; }
+        capsule Hold { port a; Tap inner; 1 j; a -> j; }
+        model M { Se s (e = 1); Hold h; s -> h.a; }";
+    let diag = only(text, "R027");
+    assert_eq!(
+        diag.message,
+        "port `inner.o` (of instance `h.inner`) is not bonded"
+    );
+    assert_eq!(diag.hint.as_deref(), Some("bond it: `inner.o -> x`"));
+    let labels: Vec<&str> = diag.secondary.iter().map(|l| l.message.as_str()).collect();
+    assert_eq!(labels, ["in instance `h` declared here"]);
+}
+
 /// The one diagnostic of `code` that compiling `text` gives.
 fn only(text: &str, code: &str) -> Diagnostic {
     let compiled = compile_text(text);
     let found: Vec<&Diagnostic> = compiled.diags.iter().filter(|d| d.code == code).collect();
     assert_eq!(found.len(), 1, "{:#?}", compiled.diags);
     found[0].clone()
+}
+
+#[test]
+fn junctions_are_named_by_their_kind_not_by_a_bare_digit() {
+    let zero = "model M { Se s (e = 1); 0 j; R r (r = 1); s -> j; j -> r; output x = j.p; }";
+    let diag = only(zero, "R037");
+    assert_eq!(diag.message, "0-junction `j` has no state `p`");
+    // In the model's own text: no instance to name.
+    assert!(diag.secondary.is_empty(), "{diag:#?}");
+    let one = "model M { Sf s (f = 1); 1 k; R r (r = 1); s -> k; k -> r; output x = k.q; }";
+    assert_eq!(only(one, "R037").message, "1-junction `k` has no state `q`");
+    let argument = "model M { Se s (e = 1); 0 j (x = 1); R r (r = 1); s -> j; j -> r; }";
+    assert_eq!(
+        only(argument, "R016").message,
+        "0-junction has no argument `x`; it takes no arguments"
+    );
+}
+
+#[test]
+fn the_rename_suggested_for_a_shadowed_param_is_free_and_not_an_initial_state_name() {
+    let shadowed = |extra: &str| {
+        format!(
+            "model M {{ param p = 2; {extra} Se s (e = 1); 1 j; I m {{ f = p / 2 }}; s -> j; j -> m; }}"
+        )
+    };
+    let hint = |text: &str| only(text, "R044").hint.unwrap();
+    assert_eq!(
+        hint(&shadowed("")),
+        "rename the parameter (e.g. `p_set`) to read it here"
+    );
+    assert_eq!(
+        hint(&shadowed("param p_set = 1;")),
+        "rename the parameter (e.g. `p_set2`) to read it here"
+    );
+    // The suggestion taken: the law reads the param and nothing is said.
+    let renamed =
+        "model M { param p_set = 2; Se s (e = 1); 1 j; I m { f = p_set / 2 }; s -> j; j -> m; }";
+    let compiled = compile_text(renamed);
+    assert!(compiled.diags.is_empty(), "{:#?}", compiled.diags);
 }

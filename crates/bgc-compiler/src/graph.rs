@@ -87,6 +87,16 @@ impl ElementKind {
         }
     }
 
+    /// The kind as a message names it: `0-junction`, `1-junction`, else as written
+    /// (`I`, `TF`), since a bare digit reads as a number ("0 `j` has no state").
+    pub fn noun(self) -> &'static str {
+        match self {
+            ElementKind::Zero => "0-junction",
+            ElementKind::One => "1-junction",
+            kind => kind.as_str(),
+        }
+    }
+
     /// The kind as written in `.bg` text.
     pub fn as_str(self) -> &'static str {
         use ElementKind::*;

@@ -107,7 +107,7 @@ fn add_hook(graph: &mut BondGraph, input: &str) -> Result<Option<String>, CliErr
     let Some(var) = source_var(element.kind) else {
         return Err(CliError::usage(format!(
             "`{input}` is an element of kind {}; --input needs a source (Se, Sf, MSe, MSf)",
-            element.kind.as_str()
+            element.kind.noun()
         )));
     };
     let span = element.span;

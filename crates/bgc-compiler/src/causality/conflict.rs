@@ -339,7 +339,7 @@ impl Explainer<'_> {
 fn describe(element: &Element) -> String {
     match element.kind {
         ElementKind::Zero | ElementKind::One => {
-            format!("{}-junction `{}`", element.kind.as_str(), element.name)
+            format!("{} `{}`", element.kind.noun(), element.name)
         }
         kind => format!("`{}` ({})", element.name, kind.as_str()),
     }

@@ -324,7 +324,7 @@ impl<'g> Ctx<'g> {
                 let message = format!(
                     "`{}` is a {} element: it has no state to read",
                     element.name,
-                    element.kind.as_str()
+                    element.kind.noun()
                 );
                 let d = Diagnostic::error(codes::UNDEFINED_QUANTITY, span, message);
                 self.diags.push(d);

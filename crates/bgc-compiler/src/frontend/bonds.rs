@@ -139,7 +139,7 @@ impl<'a> Flattener<'a> {
                                 end.span(),
                                 format!(
                                     "{} `{}` has no port `{}`",
-                                    kind.as_str(),
+                                    kind.noun(),
                                     first.name,
                                     spelled_tail(end)
                                 ),
@@ -336,15 +336,15 @@ impl<'a> Flattener<'a> {
         let span = self.links[link].span;
         let slot = &mut self.ports[port];
         if let Some(first) = slot.outside_bond {
-            let path = slot.path.clone();
+            let message = format!(
+                "port `{}`{} is bonded more than once",
+                slot.as_written(),
+                slot.nested_instance()
+            );
             self.diags.push(
-                Diagnostic::error(
-                    codes::PORT_OUTSIDE_BONDS,
-                    span,
-                    format!("port `{path}` is bonded more than once"),
-                )
-                .with_secondary(first, "first bonded here")
-                .with_hint("join the bonds at a junction first"),
+                Diagnostic::error(codes::PORT_OUTSIDE_BONDS, span, message)
+                    .with_secondary(first, "first bonded here")
+                    .with_hint("join the bonds at a junction first"),
             );
             return None;
         }
@@ -356,19 +356,17 @@ impl<'a> Flattener<'a> {
                 // only repeat this error.
                 self.excused.insert(inner.element);
             }
-            let (what, path) = match actual {
-                Direction::Enter => ("enters", slot.path.clone()),
-                Direction::Leave => ("leaves", slot.path.clone()),
+            let what = match actual {
+                Direction::Enter => "enters",
+                Direction::Leave => "leaves",
             };
+            let message = format!(
+                "power {what} the capsule at `{}`{}, but this bond runs the other way",
+                slot.as_written(),
+                slot.nested_instance()
+            );
             self.diags.push(
-                Diagnostic::error(
-                    codes::REVERSED_PORT_BOND,
-                    span,
-                    format!(
-                        "power {what} the capsule at `{path}`, but this bond runs the other way"
-                    ),
-                )
-                .with_hint(format!(
+                Diagnostic::error(codes::REVERSED_PORT_BOND, span, message).with_hint(format!(
                     "write `{} -> {}`",
                     spelled(spelling.1),
                     spelled(spelling.0)

@@ -129,7 +129,7 @@ impl<'a> Flattener<'a> {
                 self.diags.push(Diagnostic::error(
                     codes::UNKNOWN_ARGUMENT,
                     arg.name.span,
-                    format!("{} has no argument `{arg_name}`; {expected}", kind.as_str()),
+                    format!("{} has no argument `{arg_name}`; {expected}", kind.noun()),
                 ));
                 continue;
             };
@@ -166,7 +166,7 @@ impl<'a> Flattener<'a> {
             let lhs = law.lhs.name.as_str();
             if !law_vars.contains(&lhs) {
                 let message = if law_vars.is_empty() {
-                    format!("{} takes no laws", kind.as_str())
+                    format!("{} takes no laws", kind.noun())
                 } else {
                     format!(
                         "a law of {} defines {}, not `{lhs}`",

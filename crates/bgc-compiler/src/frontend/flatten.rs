@@ -847,15 +847,16 @@ impl<'a> Flattener<'a> {
                 if let Some(inner) = slot.inner {
                     self.excused.insert(inner.element);
                 }
+                let written = slot.as_written();
                 let spelling = match slot.direction {
-                    Some(super::scope::Direction::Enter) => format!("x -> {}", slot.path),
-                    _ => format!("{} -> x", slot.path),
+                    Some(super::scope::Direction::Enter) => format!("x -> {written}"),
+                    _ => format!("{written} -> x"),
                 };
                 self.diags.push(
                     Diagnostic::error(
                         codes::PORT_OUTSIDE_BONDS,
                         call_span,
-                        format!("port `{}` is not bonded", slot.path),
+                        format!("port `{written}`{} is not bonded", slot.nested_instance()),
                     )
                     .with_hint(format!("bond it: `{spelling}`")),
                 );

@@ -230,6 +230,29 @@ pub struct PortSlot {
     pub outside_bond: Option<Span>,
 }
 
+impl PortSlot {
+    /// The port as the parent's text reaches it, instance and port (`inner.out` of
+    /// `w.inner.out`): a message about an outside bond shows what the user wrote,
+    /// since the full path names no text inside a capsule.
+    pub fn as_written(&self) -> &str {
+        match self.path.rmatch_indices('.').nth(1) {
+            Some((dot, _)) => &self.path[dot + 1..],
+            None => &self.path,
+        }
+    }
+
+    /// ` (of instance `w.inner`)` when the port's instance is nested in another, so
+    /// that [`PortSlot::as_written`] does not say which one; else nothing.
+    pub fn nested_instance(&self) -> String {
+        match self.path.rsplit_once('.') {
+            Some((instance, _)) if instance.contains('.') => {
+                format!(" (of instance `{instance}`)")
+            }
+            _ => String::new(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::Entry;

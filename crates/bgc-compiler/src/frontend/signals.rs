@@ -261,7 +261,7 @@ impl<'a> Flattener<'a> {
                     span,
                     format!(
                         "{} `{name}` has no state `{}`{state}",
-                        kind.as_str(),
+                        kind.noun(),
                         var_str(var)
                     ),
                     "only I, C, De and Df have states",
@@ -321,8 +321,32 @@ impl<'a> Flattener<'a> {
                 ),
             )
             .with_note("in an element's law or argument, a bare `e`, `f`, `p` or `q` is the element's own variable")
-            .with_hint(format!("rename the {what} (e.g. `{var_name}0`) to read it here")),
+            .with_hint(format!(
+                "rename the {what} (e.g. `{}`) to read it here",
+                self.free_name(scope, var_name, what)
+            )),
         );
+    }
+
+    /// A name to suggest for a value named like an element variable: not `p0`/`q0`
+    /// (the initial-state arguments, which a bare `p0` would not read either), and not
+    /// one the scope already has: `p_set` for a parameter, `p_in` for an input,
+    /// `p_out` for an output, numbered on a clash.
+    fn free_name(&self, scope: ScopeId, var_name: &str, what: &str) -> String {
+        let suffix = match what {
+            "parameter" => "set",
+            "input" => "in",
+            _ => "out",
+        };
+        let base = format!("{var_name}_{suffix}");
+        let taken = |name: &str| self.scopes[scope].get(name).is_some();
+        if !taken(&base) {
+            return base;
+        }
+        (2..)
+            .map(|n| format!("{base}{n}"))
+            .find(|name| !taken(name))
+            .expect("a scope holds finitely many names")
     }
 
     fn invalid(&mut self, span: Span, message: String, hint: &str) -> Expr {
