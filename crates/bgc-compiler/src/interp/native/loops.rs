@@ -333,11 +333,26 @@ impl Emitter<'_> {
         for (m, &n) in depth.iter().enumerate() {
             again.extend((1..=n).map(|lag| value(m, U - lag)));
         }
+        // The last trip's values the code after the loop reads, of the members not
+        // stored (the others it loads): passing every value out kept them all live to
+        // the end of the trip, and two a trip spilled.
+        let read_after: std::collections::HashSet<Reg> = (last + 1..f.end)
+            .flat_map(|i| f.iteration(i).collect::<Vec<_>>())
+            .flat_map(|ins| {
+                let (kind, _, s) = split(ins);
+                s[..arity(kind)].to_vec()
+            })
+            .collect();
         let mut leaving = Vec::new();
-        for &(m, _, _) in &ranges {
+        let mut passed = Vec::new();
+        for &(m, g, d) in &ranges {
             for u in 0..U {
-                leaving.push(value(m, u));
-                self.b.append_block_param(exit, types::F64);
+                let r = reg_at(g.d, d, last + 1 - U + u);
+                if elided[m] && read_after.contains(&(r as Reg)) {
+                    leaving.push(value(m, u));
+                    passed.push(r);
+                    self.b.append_block_param(exit, types::F64);
+                }
             }
         }
         let end = (self.b.ins()).iconst(types::I64, stride(steps[0]) * i64::from(trips));
@@ -357,11 +372,8 @@ impl Emitter<'_> {
             self.clock += g.n as usize;
         }
         // The last trip's values, for the iterations after the loop.
-        for (k, &(m, g, d)) in ranges.iter().enumerate() {
-            for u in 0..U {
-                let r = reg_at(g.d, d, last + 1 - U + u);
-                self.know(r, out[k * U as usize + u as usize], elided[m]);
-            }
+        for (&r, &v) in passed.iter().zip(&out) {
+            self.know(r, v, true);
         }
         (last + 1..f.end).for_each(|i| f.iteration(i).for_each(|ins| self.instr(ins)));
     }
