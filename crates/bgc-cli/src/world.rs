@@ -122,7 +122,7 @@ impl DiskWorld {
         candidate: &Path,
         tried: &mut Vec<String>,
     ) -> Result<Option<FileId>, ImportError> {
-        let shown = candidate.display().to_string();
+        let shown = shown_path(candidate);
         tried.push(shown.clone());
         if !candidate.is_file() {
             return Ok(None);
@@ -215,6 +215,20 @@ pub fn bgc_path_dirs(value: Option<&str>) -> Vec<PathBuf> {
         .filter(|s| !s.is_empty())
         .map(PathBuf::from)
         .collect()
+}
+
+/// How an imported file is named in messages: relative to the current folder when it
+/// lies below it (and that is not the root), as the main file is named as the user
+/// typed it (imports are found from the importing file's canonical folder, so they
+/// would all read as absolute paths); else as it is.
+fn shown_path(path: &Path) -> String {
+    let relative = std::env::current_dir()
+        .and_then(|cwd| cwd.canonicalize())
+        .ok()
+        // From the root folder a relative name reads worse than the absolute one.
+        .filter(|cwd| cwd.parent().is_some())
+        .and_then(|cwd| Some(path.strip_prefix(cwd).ok()?.display().to_string()));
+    relative.unwrap_or_else(|| path.display().to_string())
 }
 
 #[cfg(test)]

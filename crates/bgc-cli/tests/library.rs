@@ -135,3 +135,24 @@ fn check_reports_a_broken_function_that_nothing_calls() {
         "{err}"
     );
 }
+
+/// An imported file is named relative to the current folder, as the main file is
+/// (it was named by its absolute path, found from the importing file's folder).
+#[test]
+fn a_mistake_in_an_imported_file_is_shown_at_its_path_from_here() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "models/parts/broken.bg", BROKEN);
+    write(
+        tmp.path(),
+        "models/main.bg",
+        "use parts::broken::Broken;\nmodel M { Se s (e = 1); Broken b; s -> b; }\n",
+    );
+    let out = bgc(tmp.path(), &["check", "models/main.bg"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    // BROKEN's `undefined_name` at line 1, column 35, counted by hand.
+    assert!(err.contains("┌─ models/parts/broken.bg:1:35"), "{err}");
+    assert!(err.contains("┌─ models/main.bg:2:"), "{err}");
+    let absolute = tmp.path().canonicalize().unwrap();
+    assert!(!err.contains(&absolute.display().to_string()), "{err}");
+}
