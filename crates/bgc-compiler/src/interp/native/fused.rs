@@ -90,7 +90,7 @@ impl Fused {
         let mut in_group = vec![0u32; g.n as usize];
         for (b, member) in self.members.iter().enumerate() {
             for jb in 0..member.len() {
-                for (k, r) in registers(member, jb).1.into_iter().enumerate() {
+                for (k, r) in registers(member, jb).1.enumerate() {
                     let Some(ja) = element(r) else { continue };
                     in_group[ja as usize] += 1;
                     let (read_at, written_at) = (jb + self.delay[b], ja + self.delay[m]);
@@ -169,9 +169,9 @@ pub(super) fn fuse_from(
 }
 
 /// The registers element `j` of `m` writes and reads.
-fn registers(m: &Member, j: u32) -> (Reg, Vec<Reg>) {
+fn registers(m: &Member, j: u32) -> (Reg, impl Iterator<Item = Reg>) {
     let (kind, d, s) = split(m.at(j));
-    (d, s[..arity(kind)].to_vec())
+    (d, s.into_iter().take(arity(kind)))
 }
 
 /// The schedule of `members`, or `None` when a register is written twice, the loop

@@ -337,10 +337,10 @@ impl Emitter<'_> {
         // stored (the others it loads): passing every value out kept them all live to
         // the end of the trip, and two a trip spilled.
         let read_after: std::collections::HashSet<Reg> = (last + 1..f.end)
-            .flat_map(|i| f.iteration(i).collect::<Vec<_>>())
+            .flat_map(|i| f.iteration(i))
             .flat_map(|ins| {
                 let (kind, _, s) = split(ins);
-                s[..arity(kind)].to_vec()
+                s.into_iter().take(arity(kind))
             })
             .collect();
         let mut leaving = Vec::new();
